@@ -1,0 +1,200 @@
+"""From an :class:`ExperimentSpec` to a :class:`Plan`: the run table a lab or a simulator follows."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from shearer_doe.design.arrays import get_array
+from shearer_doe.design.factors import ExperimentSpec
+from shearer_doe.design.selection import Assignment, DesignColumn, full_factorial, select_array
+from shearer_doe.errors import DesignError, InvalidParameterError
+
+__all__ = ["DEFAULT_RECORDING_PATTERN", "Plan", "make_plan"]
+
+DEFAULT_RECORDING_PATTERN = "run{run:02d}.h5"
+_BASE_COLUMNS = ("run", "std_order", "order", "replicate", "block")
+
+
+@dataclass(frozen=True, slots=True)
+class Plan:
+    """A validated orthogonal test plan.
+
+    Attributes
+    ----------
+    spec : ExperimentSpec
+        The experiment it was made from.
+    assignment : Assignment
+        The chosen array and what every column carries (表头设计).
+    table : pandas.DataFrame
+        One row per run, in standard order (replicate 1 first). Columns: ``run`` (1-based id),
+        ``std_order`` (1-based row of the array), ``order`` (1-based execution order, randomised
+        with ``spec.seed`` within each block), ``replicate``, ``block`` (one block per
+        replicate), one column per factor with its actual level, ``recording`` (the expected
+        recording file), ``overrides`` (JSON of the run's model-parameter overrides), then the
+        coded design columns (1-based codes) named by :attr:`DesignColumn.label`.
+    """
+
+    spec: ExperimentSpec
+    assignment: Assignment
+    table: pd.DataFrame
+
+    @property
+    def n_runs(self) -> int:
+        """Number of runs, replicates included."""
+        return len(self.table)
+
+    @property
+    def design_labels(self) -> list[str]:
+        """Labels of the coded design columns, in array order."""
+        return [c.label for c in self.assignment.columns]
+
+    def settings(self, run: int) -> dict[str, Any]:
+        """Model-parameter overrides of run ``run`` (1-based id).
+
+        Raises
+        ------
+        InvalidParameterError
+            When ``run`` is not a run of the plan.
+        """
+        rows = self.table.index[self.table["run"] == run]
+        if len(rows) != 1:
+            raise InvalidParameterError(
+                f"`run` must be one of 1..{self.n_runs}; got {run!r}."
+            )
+        return json.loads(self.table.at[rows[0], "overrides"])
+
+    def assignment_table(self) -> pd.DataFrame:
+        """The column-assignment table: ``column``, ``role``, ``name``, ``levels``, ``note``."""
+        rows = [
+            {
+                "column": "+".join(map(str, c.array_columns)) or "-",
+                "role": c.role,
+                "name": c.name,
+                "levels": c.n_levels,
+                "note": c.note,
+            }
+            for c in self.assignment.columns
+        ]
+        return pd.DataFrame(rows, columns=["column", "role", "name", "levels", "note"])
+
+    def factor_table(self) -> pd.DataFrame:
+        """One row per factor and level: ``factor``, ``code``, ``level``, ``unit``, ``settings``."""
+        rows = [
+            {
+                "factor": f.name,
+                "code": i + 1,
+                "level": lev,
+                "unit": f.unit,
+                "settings": json.dumps(f.settings(i), sort_keys=True),
+            }
+            for f in self.spec.factors
+            for i, lev in enumerate(f.levels)
+        ]
+        return pd.DataFrame(rows, columns=["factor", "code", "level", "unit", "settings"])
+
+
+def _column_codes(array: np.ndarray, col: DesignColumn) -> np.ndarray:
+    """0-based codes of a design column: one array column, or the merged value of several."""
+    idx = [c - 1 for c in col.array_columns]
+    if len(idx) == 1:
+        return array[:, idx[0]]
+    base = int(array[:, idx[0]].max()) + 1
+    return array[:, idx[0]] * base + array[:, idx[1]]
+
+
+def _check_parameters(spec: ExperimentSpec) -> None:
+    owner: dict[str, str] = {}
+    for f in spec.factors:
+        keys = {f.parameter} if f.parameter else set()
+        for level in f.overrides.values():
+            keys |= set(level)
+        for key in sorted(keys):
+            if key in owner:
+                raise DesignError(
+                    f"factors {owner[key]!r} and {f.name!r} both set model parameter {key!r}; "
+                    "a parameter can belong to one factor only."
+                )
+            owner[key] = f.name
+
+
+def _randomised_order(n_rows: int, replicates: int, seed: int) -> np.ndarray:
+    """Execution order (1-based) of every row, shuffled within each replicate block."""
+    rng = np.random.default_rng(seed)
+    order = np.empty(n_rows * replicates, dtype=np.int64)
+    for r in range(replicates):
+        perm = rng.permutation(n_rows)
+        order[r * n_rows + perm] = r * n_rows + np.arange(1, n_rows + 1)
+    return order
+
+
+def _recording_name(pattern: str, row: dict[str, Any]) -> str:
+    try:
+        return pattern.format(**row)
+    except (KeyError, IndexError, ValueError) as exc:
+        raise InvalidParameterError(
+            f"`lab.pattern` must be a format string over {sorted(row)}; got {pattern!r} ({exc})."
+        ) from None
+
+
+def make_plan(spec: ExperimentSpec) -> Plan:
+    """Choose the array, assign columns and build the run table.
+
+    Parameters
+    ----------
+    spec : ExperimentSpec
+
+    Returns
+    -------
+    Plan
+
+    Raises
+    ------
+    DesignError
+        When the factors do not fit, or two factors set the same model parameter.
+
+    Examples
+    --------
+    >>> from shearer_doe.design.factors import ExperimentSpec, Factor
+    >>> spec = ExperimentSpec("demo", tuple(Factor(n, (1, 2, 3)) for n in "ABCD"), seed=1)
+    >>> plan = make_plan(spec)
+    >>> plan.assignment.array_name, plan.n_runs
+    ('L9(3^4)', 9)
+    >>> sorted(plan.table["order"]) == list(range(1, 10))
+    True
+    """
+    _check_parameters(spec)
+    if spec.array == "full":
+        array, assignment = full_factorial(spec)
+    else:
+        assignment = select_array(spec)
+        array = get_array(assignment.array_name)
+    n, reps = array.shape[0], spec.replicates
+    codes = {c.label: _column_codes(array, c) for c in assignment.columns}
+    order = _randomised_order(n, reps, spec.seed)
+    pattern = str(spec.lab.get("pattern", DEFAULT_RECORDING_PATTERN))
+    rows = []
+    for r in range(reps):
+        for i in range(n):
+            run = r * n + i + 1
+            row: dict[str, Any] = {
+                "run": run, "std_order": i + 1, "order": int(order[run - 1]),
+                "replicate": r + 1, "block": r + 1,
+            }
+            settings: dict[str, Any] = {}
+            for f in spec.factors:
+                col = assignment.factor_column(f.name)
+                level = col.level_map[int(codes[col.label][i])]
+                row[f.name] = f.levels[level]
+                settings.update(f.settings(level))
+            row["recording"] = _recording_name(pattern, {**row, "name": spec.name})
+            row["overrides"] = json.dumps(settings, sort_keys=True)
+            for label, values in codes.items():
+                row[label] = int(values[i]) + 1
+            rows.append(row)
+    table = pd.DataFrame(rows)
+    return Plan(spec, assignment, table)

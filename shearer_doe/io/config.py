@@ -1,0 +1,139 @@
+"""TOML configuration loaders (stdlib :mod:`tomllib`).
+
+Every loader checks keys against an allowed list, names the file and the dotted key in its
+errors, and resolves relative paths against the folder of the file.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from shearer_doe.design.arrays import list_arrays
+from shearer_doe.design.factors import ExperimentSpec, Factor
+from shearer_doe.errors import ConfigError, InvalidParameterError
+
+__all__ = ["EXPERIMENT_KEYS", "FACTOR_KEYS", "load_experiment", "read_toml"]
+
+EXPERIMENT_KEYS = (
+    "name", "description", "array", "seed", "replicates", "model", "min_error_df",
+    "interactions", "factors", "simulation", "lab",
+)
+FACTOR_KEYS = ("name", "description", "levels", "unit", "parameter", "overrides", "column")
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """Read a TOML file; a missing file or a syntax error becomes a :class:`ConfigError`."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: no such file.")
+    try:
+        with path.open("rb") as fh:
+            return tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: TOML syntax error: {exc}.") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not UTF-8 text ({exc.reason}).") from None
+
+
+def _check_keys(path: Path, where: str, table: Any, allowed: tuple[str, ...]) -> None:
+    if not isinstance(table, dict):
+        raise ConfigError(f"{path}: `{where}` must be a table; got {type(table).__name__}.")
+    unknown = sorted(set(table) - set(allowed))
+    if unknown:
+        key = f"{where}.{unknown[0]}" if where else unknown[0]
+        raise ConfigError(
+            f"{path}: unknown key `{key}`; allowed keys are {', '.join(allowed)}."
+        )
+
+
+def _typed(path: Path, key: str, value: Any, kind: type | tuple[type, ...], what: str) -> Any:
+    if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
+        raise ConfigError(f"{path}: `{key}` must be {what}; got {value!r}.")
+    return value
+
+
+def _factor(path: Path, k: int, raw: Any) -> Factor:
+    where = f"factors[{k}]"
+    _check_keys(path, where, raw, FACTOR_KEYS)
+    for key in ("name", "levels"):
+        if key not in raw:
+            raise ConfigError(f"{path}: missing key `{where}.{key}`.")
+    levels = _typed(path, f"{where}.levels", raw["levels"], list, "a list of numbers or labels")
+    overrides = raw.get("overrides", {})
+    _typed(path, f"{where}.overrides", overrides, dict, "a table of level = {parameter = value}")
+    for level, table in overrides.items():
+        _typed(path, f"{where}.overrides.{level}", table, dict, "a table of parameter = value")
+    try:
+        return Factor(
+            name=raw["name"],
+            levels=tuple(levels),
+            unit=_typed(path, f"{where}.unit", raw.get("unit", ""), str, "a string"),
+            parameter=_typed(path, f"{where}.parameter", raw.get("parameter", ""), str, "a string"),
+            overrides=overrides,
+            column=raw.get("column"),
+        )
+    except InvalidParameterError as exc:
+        raise ConfigError(f"{path}: `{where}` ({raw.get('name', '?')}): {exc}") from None
+
+
+def _interactions(path: Path, raw: Any) -> tuple[tuple[str, str], ...]:
+    _typed(path, "interactions", raw, list, 'a list such as ["A*B"] or [["A", "B"]]')
+    pairs = []
+    for k, item in enumerate(raw):
+        pair = item.split("*") if isinstance(item, str) else item
+        if not isinstance(pair, list) or len(pair) != 2:
+            raise ConfigError(
+                f'{path}: `interactions[{k}]` must be "A*B" or ["A", "B"]; got {item!r}.'
+            )
+        pairs.append((str(pair[0]).strip(), str(pair[1]).strip()))
+    return tuple(pairs)
+
+
+def load_experiment(path: str | Path) -> ExperimentSpec:
+    """Load and validate an ``experiment.toml``.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    ExperimentSpec
+        With ``model`` resolved against the file's folder and ``source`` set to the file.
+
+    Raises
+    ------
+    ConfigError
+        Missing file, TOML syntax error, unknown or missing key, or an invalid value; the message
+        names the file and the dotted key.
+    """
+    path = Path(path)
+    raw = read_toml(path)
+    _check_keys(path, "", raw, EXPERIMENT_KEYS)
+    if "factors" not in raw:
+        raise ConfigError(f"{path}: missing key `factors` (one [[factors]] table per factor).")
+    factors = _typed(path, "factors", raw["factors"], list, "an array of tables [[factors]]")
+    model = _typed(path, "model", raw.get("model", ""), str, "a path string")
+    array = _typed(path, "array", raw.get("array", "auto"), str, "a string")
+    if array not in ("auto", "full", *list_arrays()):
+        raise ConfigError(
+            f"{path}: `array` must be \"auto\", \"full\" or one of {list_arrays()}; got {array!r}."
+        )
+    try:
+        return ExperimentSpec(
+            name=_typed(path, "name", raw.get("name", path.parent.name), str, "a string"),
+            factors=tuple(_factor(path, k, f) for k, f in enumerate(factors)),
+            array=array,
+            interactions=_interactions(path, raw.get("interactions", [])),
+            seed=raw.get("seed", 0),
+            replicates=raw.get("replicates", 1),
+            min_error_df=raw.get("min_error_df", 0),
+            model=str((path.parent / model).resolve()) if model else "",
+            simulation=_typed(path, "simulation", raw.get("simulation", {}), dict, "a table"),
+            lab=_typed(path, "lab", raw.get("lab", {}), dict, "a table"),
+            source=str(path),
+        )
+    except InvalidParameterError as exc:
+        raise ConfigError(f"{path}: {exc}") from None

@@ -1,0 +1,142 @@
+"""Tables to disk: atomic CSV writes and the XLSX run sheet a technician prints and fills in."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+import pandas as pd
+from openpyxl import Workbook
+from openpyxl.styles import Alignment, Border, Font, PatternFill, Side
+from openpyxl.utils import get_column_letter
+
+from shearer_doe.design.plan import Plan
+
+__all__ = ["atomic_path", "write_csv", "write_plan", "write_run_sheet"]
+
+_FILL_IN = ("done", "date", "operator", "notes")
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | Path) -> Iterator[Path]:
+    """Yield a temporary path next to ``path``; on success rename it onto ``path``.
+
+    A crash or an exception leaves ``path`` as it was (absent or the previous version) and no
+    temporary file behind.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> target = pathlib.Path(tempfile.mkdtemp()) / "x.txt"
+    >>> with atomic_path(target) as tmp:
+    ...     _ = tmp.write_text("hello")
+    >>> target.read_text()
+    'hello'
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def write_csv(table: pd.DataFrame, path: str | Path, *, index: bool = False) -> Path:
+    """Write ``table`` as UTF-8 CSV atomically and return the path."""
+    with atomic_path(path) as tmp:
+        table.to_csv(tmp, index=index, lineterminator="\n")
+    return Path(path)
+
+
+def _header_row(ws, row: int, names: list[str]) -> None:
+    thin = Side(style="thin")
+    for k, name in enumerate(names, start=1):
+        cell = ws.cell(row=row, column=k, value=name)
+        cell.font = Font(bold=True)
+        cell.fill = PatternFill("solid", fgColor="DDDDDD")
+        cell.border = Border(top=thin, bottom=thin, left=thin, right=thin)
+        cell.alignment = Alignment(horizontal="center", wrap_text=True)
+
+
+def _run_sheet(wb: Workbook, plan: Plan) -> None:
+    ws = wb.active
+    ws.title = "Run sheet"
+    spec = plan.spec
+    info = [
+        ("Experiment", spec.name),
+        ("Array", plan.assignment.array_name),
+        ("Runs", plan.n_runs),
+        ("Seed", spec.seed),
+        ("Spec file", spec.source),
+    ]
+    for r, (key, value) in enumerate(info, start=1):
+        ws.cell(row=r, column=1, value=key).font = Font(bold=True)
+        ws.cell(row=r, column=2, value=value)
+    factors = [f.name for f in spec.factors]
+    units = {f.name: f" [{f.unit}]" if f.unit else "" for f in spec.factors}
+    head = ["order", "run", "replicate", *[f + units[f] for f in factors], "recording", *_FILL_IN]
+    start = len(info) + 2
+    _header_row(ws, start, head)
+    thin = Side(style="thin")
+    table = plan.table.sort_values("order")
+    for r, (_, run) in enumerate(table.iterrows(), start=start + 1):
+        values = [run["order"], run["run"], run["replicate"], *[run[f] for f in factors],
+                  run["recording"], "", "", "", ""]
+        for c, value in enumerate(values, start=1):
+            cell = ws.cell(row=r, column=c, value=value.item() if hasattr(value, "item") else value)
+            cell.border = Border(top=thin, bottom=thin, left=thin, right=thin)
+        ws.row_dimensions[r].height = 22
+    for c, name in enumerate(head, start=1):
+        width = 28 if name == "notes" else max(10, len(name) + 2)
+        ws.column_dimensions[get_column_letter(c)].width = width
+    ws.freeze_panes = ws.cell(row=start + 1, column=1)
+    ws.print_title_rows = f"{start}:{start}"
+    ws.page_setup.orientation = "landscape"
+    ws.page_setup.fitToWidth = 1
+    ws.page_setup.fitToHeight = 0
+    ws.sheet_properties.pageSetUpPr.fitToPage = True
+
+
+def _frame_sheet(wb: Workbook, title: str, frame: pd.DataFrame) -> None:
+    ws = wb.create_sheet(title)
+    _header_row(ws, 1, [str(c) for c in frame.columns])
+    for r, row in enumerate(frame.itertuples(index=False), start=2):
+        for c, value in enumerate(row, start=1):
+            ws.cell(row=r, column=c, value=value.item() if hasattr(value, "item") else value)
+    for c, name in enumerate(frame.columns, start=1):
+        ws.column_dimensions[get_column_letter(c)].width = max(10, len(str(name)) + 2)
+
+
+def write_run_sheet(plan: Plan, path: str | Path) -> Path:
+    """Write the XLSX workbook: a printable run sheet in execution order, then the design.
+
+    Sheets: ``Run sheet`` (header block, runs in randomised order with blank ``done``, ``date``,
+    ``operator``, ``notes`` columns, landscape, header row repeated on every page), ``Plan`` (the
+    full run table), ``Assignment`` (表头设计) and ``Levels`` (every factor level and its model
+    settings).
+    """
+    wb = Workbook()
+    _run_sheet(wb, plan)
+    _frame_sheet(wb, "Plan", plan.table)
+    _frame_sheet(wb, "Assignment", plan.assignment_table())
+    _frame_sheet(wb, "Levels", plan.factor_table())
+    with atomic_path(path) as tmp:
+        wb.save(tmp)
+    return Path(path)
+
+
+def write_plan(plan: Plan, outdir: str | Path) -> dict[str, Path]:
+    """Write ``plan.csv``, ``plan.xlsx`` and ``assignment.csv`` into ``outdir``."""
+    outdir = Path(outdir)
+    return {
+        "plan.csv": write_csv(plan.table, outdir / "plan.csv"),
+        "assignment.csv": write_csv(plan.assignment_table(), outdir / "assignment.csv"),
+        "plan.xlsx": write_run_sheet(plan, outdir / "plan.xlsx"),
+    }

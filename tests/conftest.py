@@ -1,0 +1,5 @@
+"""Shared fixtures. Plots render off-screen."""
+
+import matplotlib
+
+matplotlib.use("Agg")
