@@ -23,29 +23,37 @@ def _cmd_arrays(args: argparse.Namespace) -> int:
     infos = [array_info(n) for n in list_arrays()]
     if args.json:
         rows = [
-            {"name": i.name, "runs": i.runs, "levels": list(i.levels), "columns": len(i.levels),
-             "strength": i.strength, "regular": i.regular, "source": i.source}
+            {
+                "name": i.name,
+                "runs": i.runs,
+                "levels": list(i.levels),
+                "columns": len(i.levels),
+                "strength": i.strength,
+                "regular": i.regular,
+                "source": i.source,
+            }
             for i in infos
         ]
         print(json.dumps({"arrays": rows}, indent=2))
         return 0
     print(f"{'array':<18} {'runs':>4} {'cols':>4} {'strength':>8}  regular  source")
     for i in infos:
-        print(f"{i.name:<18} {i.runs:>4} {len(i.levels):>4} {i.strength:>8}  "
-              f"{'yes' if i.regular else 'no':<7}  {i.source}")
+        print(
+            f"{i.name:<18} {i.runs:>4} {len(i.levels):>4} {i.strength:>8}  "
+            f"{'yes' if i.regular else 'no':<7}  {i.source}"
+        )
     return 0
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from shearer_doe.workflow import plan_experiment
     from shearer_doe.io.tables import write_plan
+    from shearer_doe.workflow import plan_experiment
 
     plan = plan_experiment(args.experiment)
     outdir = Path(args.output) if args.output else Path("reports") / plan.spec.name
     written = write_plan(plan, outdir)
     a = plan.assignment
-    print(f"experiment {plan.spec.name}: {a.array_name}, {plan.n_runs} runs, "
-          f"{a.error_df} error df")
+    print(f"experiment {plan.spec.name}: {a.array_name}, {plan.n_runs} runs, {a.error_df} error df")
     print(f"why: {a.reason}")
     print(plan.assignment_table().to_string(index=False))
     factors = [f.name for f in plan.spec.factors]
@@ -62,13 +70,19 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    p = sub.add_parser("arrays", help="list the orthogonal-array catalogue",
-                       description="List every catalogue array: runs, levels, strength, regular.")
+    p = sub.add_parser(
+        "arrays",
+        help="list the orthogonal-array catalogue",
+        description="List every catalogue array: runs, levels, strength, regular.",
+    )
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=_cmd_arrays)
-    p = sub.add_parser("plan", help="make the test plan and run sheet of an experiment",
-                       description="Choose the array, assign columns, and write plan.csv, "
-                                   "plan.xlsx (run sheet) and assignment.csv.")
+    p = sub.add_parser(
+        "plan",
+        help="make the test plan and run sheet of an experiment",
+        description="Choose the array, assign columns, and write plan.csv, "
+        "plan.xlsx (run sheet) and assignment.csv.",
+    )
     p.add_argument("experiment", help="experiment.toml")
     p.add_argument("-o", "--output", metavar="OUTDIR", help="output folder (reports/<name>)")
     p.set_defaults(func=_cmd_plan)

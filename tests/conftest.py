@@ -1,5 +1,5 @@
 """Shared fixtures. Plots render off-screen."""
 
-import matplotlib
+import matplotlib as mpl
 
-matplotlib.use("Agg")
+mpl.use("Agg")

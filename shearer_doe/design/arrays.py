@@ -297,7 +297,10 @@ def determined_columns(array: IntArray, i: int, j: int) -> list[int]:
             continue
         # k is a function of (i, j) when each pair code maps to one level of k
         seen: dict[int, int] = {}
-        if all(seen.setdefault(int(p), int(v)) == int(v) for p, v in zip(pair, array[:, k])):
+        if all(
+            seen.setdefault(int(p), int(v)) == int(v)
+            for p, v in zip(pair, array[:, k], strict=True)
+        ):
             out.append(k)
     return out
 

@@ -48,8 +48,11 @@ class Factor:
 
     Examples
     --------
-    >>> Factor("speed", (2, 4, 6, 8), unit="m/min", parameter="operation.haulage_speed_m_min").n_levels
-    4
+    >>> speed = Factor(
+    ...     "speed", (2, 4, 6, 8), unit="m/min", parameter="operation.haulage_speed_m_min"
+    ... )
+    >>> speed.n_levels, speed.settings(1)
+    (4, {'operation.haulage_speed_m_min': 4.0})
     """
 
     name: str
@@ -175,11 +178,16 @@ class ExperimentSpec:
                     "`interactions` must be pairs of two different factor names from "
                     f"{names}; got {list(pair)!r}."
                 )
-        for key, value, low in (("replicates", self.replicates, 1), ("min_error_df", self.min_error_df, 0)):
+        for key, value, low in (
+            ("replicates", self.replicates, 1),
+            ("min_error_df", self.min_error_df, 0),
+        ):
             if not isinstance(value, int) or isinstance(value, bool) or value < low:
                 raise InvalidParameterError(f"`{key}` must be an integer >= {low}; got {value!r}.")
         if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
-            raise InvalidParameterError(f"`seed` must be a non-negative integer; got {self.seed!r}.")
+            raise InvalidParameterError(
+                f"`seed` must be a non-negative integer; got {self.seed!r}."
+            )
 
     def factor(self, name: str) -> Factor:
         """Return the factor called ``name``."""

@@ -1,4 +1,4 @@
-"""From an :class:`ExperimentSpec` to a :class:`Plan`: the run table a lab or a simulator follows."""
+"""From an :class:`ExperimentSpec` to a :class:`Plan`: the run table a lab or simulator follows."""
 
 from __future__ import annotations
 
@@ -63,9 +63,7 @@ class Plan:
         """
         rows = self.table.index[self.table["run"] == run]
         if len(rows) != 1:
-            raise InvalidParameterError(
-                f"`run` must be one of 1..{self.n_runs}; got {run!r}."
-            )
+            raise InvalidParameterError(f"`run` must be one of 1..{self.n_runs}; got {run!r}.")
         return json.loads(self.table.at[rows[0], "overrides"])
 
     def assignment_table(self) -> pd.DataFrame:
@@ -182,8 +180,11 @@ def make_plan(spec: ExperimentSpec) -> Plan:
         for i in range(n):
             run = r * n + i + 1
             row: dict[str, Any] = {
-                "run": run, "std_order": i + 1, "order": int(order[run - 1]),
-                "replicate": r + 1, "block": r + 1,
+                "run": run,
+                "std_order": i + 1,
+                "order": int(order[run - 1]),
+                "replicate": r + 1,
+                "block": r + 1,
             }
             settings: dict[str, Any] = {}
             for f in spec.factors:

@@ -116,7 +116,11 @@ def _candidates(
 
 
 def _inter_columns(
-    placed: dict[str, tuple[int, ...]], pair: tuple[str, str], table: dict, levels: list[int], df: int
+    placed: dict[str, tuple[int, ...]],
+    pair: tuple[str, str],
+    table: dict,
+    levels: list[int],
+    df: int,
 ) -> tuple[int, ...] | None:
     ca, cb = placed[pair[0]], placed[pair[1]]
     if len(ca) != 1 or len(cb) != 1:
@@ -147,7 +151,9 @@ def assign(spec: ExperimentSpec, array_name: str) -> Assignment | None:
     table = interaction_table(array_name)
     inter_names = {n for p in spec.interactions for n in p}
     order = [f for f in spec.factors if f.name in inter_names]
-    order += sorted((f for f in spec.factors if f.name not in inter_names), key=lambda f: -f.n_levels)
+    order += sorted(
+        (f for f in spec.factors if f.name not in inter_names), key=lambda f: -f.n_levels
+    )
     nodes = 0
     placed: dict[str, tuple[int, ...]] = {}
     maps: dict[str, tuple[int, ...]] = {}
@@ -187,11 +193,15 @@ def assign(spec: ExperimentSpec, array_name: str) -> Assignment | None:
     columns: list[DesignColumn] = []
     for f in spec.factors:
         cols = placed[f.name]
-        columns.append(DesignColumn("factor", f.name, tuple(c + 1 for c in cols), f.n_levels, maps[f.name]))
+        columns.append(
+            DesignColumn("factor", f.name, tuple(c + 1 for c in cols), f.n_levels, maps[f.name])
+        )
     for pair, cols in inter_cols.items():
         for c in cols:
             columns.append(DesignColumn("interaction", f"{pair[0]}*{pair[1]}", (c + 1,), levels[c]))
-    used = {c for cols in placed.values() for c in cols} | {c for v in inter_cols.values() for c in v}
+    used = {c for cols in placed.values() for c in cols} | {
+        c for v in inter_cols.values() for c in v
+    }
     empty = [c for c in range(len(levels)) if c not in used]
     for n, c in enumerate(empty, start=1):
         columns.append(DesignColumn("error", f"e{n}", (c + 1,), levels[c]))
@@ -203,7 +213,9 @@ def assign(spec: ExperimentSpec, array_name: str) -> Assignment | None:
 
 def full_factorial(spec: ExperimentSpec) -> tuple[np.ndarray, Assignment]:
     """Full factorial of the spec's factors (first factor slowest), with its assignment."""
-    grid = np.array(list(itertools.product(*[range(f.n_levels) for f in spec.factors])), dtype=np.int64)
+    grid = np.array(
+        list(itertools.product(*[range(f.n_levels) for f in spec.factors])), dtype=np.int64
+    )
     columns = tuple(
         DesignColumn("factor", f.name, (k + 1,), f.n_levels, tuple(range(f.n_levels)))
         for k, f in enumerate(spec.factors)
@@ -261,12 +273,17 @@ def select_array(spec: ExperimentSpec) -> Assignment:
         get_array(spec.array)
         found = assign(spec, spec.array)
         if found is None or found.error_df < spec.min_error_df:
-            why = "their columns do not fit" if found is None else (
-                f"it leaves {found.error_df} error df, fewer than min_error_df = {spec.min_error_df}"
+            why = (
+                "their columns do not fit"
+                if found is None
+                else (
+                    f"it leaves {found.error_df} error df, "
+                    f"fewer than min_error_df = {spec.min_error_df}"
+                )
             )
             raise DesignError(
                 f"the factors ({_levels_text(spec)}) do not fit array {spec.array}: {why}; "
-                "use array = \"auto\" to choose one."
+                'use array = "auto" to choose one.'
             )
         return _with_reason(found, f"{spec.array} named in the spec")
     rejected: list[str] = []
@@ -277,15 +294,25 @@ def select_array(spec: ExperimentSpec) -> Assignment:
         if runs - 1 + runs * (spec.replicates - 1) < df + spec.min_error_df:
             rejected.append(f"{runs}-run arrays have too few df")
             continue
-        fits = [a for a in (assign(spec, n) for n in group) if a and a.error_df >= spec.min_error_df]
+        fits = [
+            a for a in (assign(spec, n) for n in group) if a and a.error_df >= spec.min_error_df
+        ]
         if fits:
-            best = min(fits, key=lambda a: (a.transforms, -a.error_df, len(a.columns), names.index(a.array_name)))
+            best = min(
+                fits,
+                key=lambda a: (
+                    a.transforms,
+                    -a.error_df,
+                    len(a.columns),
+                    names.index(a.array_name),
+                ),
+            )
             return _with_reason(best, _describe(best, spec, rejected))
         rejected.append(f"{', '.join(group)}: columns do not fit")
     raise DesignError(
         f"no catalogue array holds the factors ({_levels_text(spec)}) with interactions "
         f"{list(spec.interactions)} and min_error_df = {spec.min_error_df}; "
-        "try array = \"full\", fewer interactions or fewer levels."
+        'try array = "full", fewer interactions or fewer levels.'
     )
 
 

@@ -17,8 +17,17 @@ from shearer_doe.errors import ConfigError, InvalidParameterError
 __all__ = ["EXPERIMENT_KEYS", "FACTOR_KEYS", "load_experiment", "read_toml"]
 
 EXPERIMENT_KEYS = (
-    "name", "description", "array", "seed", "replicates", "model", "min_error_df",
-    "interactions", "factors", "simulation", "lab",
+    "name",
+    "description",
+    "array",
+    "seed",
+    "replicates",
+    "model",
+    "min_error_df",
+    "interactions",
+    "factors",
+    "simulation",
+    "lab",
 )
 FACTOR_KEYS = ("name", "description", "levels", "unit", "parameter", "overrides", "column")
 
@@ -43,13 +52,11 @@ def _check_keys(path: Path, where: str, table: Any, allowed: tuple[str, ...]) ->
     unknown = sorted(set(table) - set(allowed))
     if unknown:
         key = f"{where}.{unknown[0]}" if where else unknown[0]
-        raise ConfigError(
-            f"{path}: unknown key `{key}`; allowed keys are {', '.join(allowed)}."
-        )
+        raise ConfigError(f"{path}: unknown key `{key}`; allowed keys are {', '.join(allowed)}.")
 
 
 def _typed(path: Path, key: str, value: Any, kind: type | tuple[type, ...], what: str) -> Any:
-    if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
+    if not isinstance(value, kind) or (isinstance(value, bool) and kind is not bool):
         raise ConfigError(f"{path}: `{key}` must be {what}; got {value!r}.")
     return value
 
@@ -119,7 +126,7 @@ def load_experiment(path: str | Path) -> ExperimentSpec:
     array = _typed(path, "array", raw.get("array", "auto"), str, "a string")
     if array not in ("auto", "full", *list_arrays()):
         raise ConfigError(
-            f"{path}: `array` must be \"auto\", \"full\" or one of {list_arrays()}; got {array!r}."
+            f'{path}: `array` must be "auto", "full" or one of {list_arrays()}; got {array!r}.'
         )
     try:
         return ExperimentSpec(

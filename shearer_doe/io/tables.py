@@ -87,8 +87,17 @@ def _run_sheet(wb: Workbook, plan: Plan) -> None:
     thin = Side(style="thin")
     table = plan.table.sort_values("order")
     for r, (_, run) in enumerate(table.iterrows(), start=start + 1):
-        values = [run["order"], run["run"], run["replicate"], *[run[f] for f in factors],
-                  run["recording"], "", "", "", ""]
+        values = [
+            run["order"],
+            run["run"],
+            run["replicate"],
+            *[run[f] for f in factors],
+            run["recording"],
+            "",
+            "",
+            "",
+            "",
+        ]
         for c, value in enumerate(values, start=1):
             cell = ws.cell(row=r, column=c, value=value.item() if hasattr(value, "item") else value)
             cell.border = Border(top=thin, bottom=thin, left=thin, right=thin)

@@ -21,10 +21,29 @@ from shearer_doe.design import (
 from shearer_doe.errors import InvalidParameterError
 
 REQUIRED = [
-    "L4(2^3)", "L8(2^7)", "L9(3^4)", "L12(2^11)", "L16(2^15)", "L16(4^5)", "L18(2^1 3^7)",
-    "L25(5^6)", "L27(3^13)", "L32(2^31)", "L32(2^1 4^9)", "L36(2^11 3^12)", "L36(2^3 3^13)",
-    "L50(2^1 5^11)", "L54(2^1 3^25)", "L64(2^63)", "L64(4^21)", "L81(3^40)", "L8(4^1 2^4)",
-    "L16(4^1 2^12)", "L16(4^2 2^9)", "L16(4^3 2^6)", "L16(4^4 2^3)",
+    "L4(2^3)",
+    "L8(2^7)",
+    "L9(3^4)",
+    "L12(2^11)",
+    "L16(2^15)",
+    "L16(4^5)",
+    "L18(2^1 3^7)",
+    "L25(5^6)",
+    "L27(3^13)",
+    "L32(2^31)",
+    "L32(2^1 4^9)",
+    "L36(2^11 3^12)",
+    "L36(2^3 3^13)",
+    "L50(2^1 5^11)",
+    "L54(2^1 3^25)",
+    "L64(2^63)",
+    "L64(4^21)",
+    "L81(3^40)",
+    "L8(4^1 2^4)",
+    "L16(4^1 2^12)",
+    "L16(4^2 2^9)",
+    "L16(4^3 2^6)",
+    "L16(4^4 2^3)",
 ]
 
 
@@ -76,9 +95,16 @@ def test_no_duplicate_columns_in_any_array():
 
 @pytest.mark.parametrize(
     ("ours", "pydoe"),
-    [("L4(2^3)", "L4(2^3)"), ("L8(2^7)", "L8(2^7)"), ("L9(3^4)", "L9(3^4)"),
-     ("L16(2^15)", "L16(2^15)"), ("L16(4^5)", "L16(4^5)"), ("L32(2^31)", "L32(2^31)"),
-     ("L27(3^13)", "L27(2^1 3^12)"), ("L36(2^11 3^12)", "L36(3^23)")],
+    [
+        ("L4(2^3)", "L4(2^3)"),
+        ("L8(2^7)", "L8(2^7)"),
+        ("L9(3^4)", "L9(3^4)"),
+        ("L16(2^15)", "L16(2^15)"),
+        ("L16(4^5)", "L16(4^5)"),
+        ("L32(2^31)", "L32(2^31)"),
+        ("L27(3^13)", "L27(2^1 3^12)"),
+        ("L36(2^11 3^12)", "L36(3^23)"),
+    ],
 )
 def test_arrays_that_pydoe3_has_right_are_pydoe3s(ours, pydoe):
     np.testing.assert_array_equal(get_array(ours), np.asarray(get_orthogonal_array(pydoe)))
@@ -114,14 +140,19 @@ def test_get_array_returns_a_copy():
 
 # Published L8 triangular table, doe.md §4: row i lists i x j for j = i+1..7.
 L8_TRIANGLE = {
-    1: [3, 2, 5, 4, 7, 6], 2: [1, 6, 7, 4, 5], 3: [7, 6, 5, 4], 4: [1, 2, 3], 5: [3, 2], 6: [1],
+    1: [3, 2, 5, 4, 7, 6],
+    2: [1, 6, 7, 4, 5],
+    3: [7, 6, 5, 4],
+    4: [1, 2, 3],
+    5: [3, 2],
+    6: [1],
 }
 
 
 def test_l8_interaction_table_equals_the_published_triangular_table():
     table = interaction_table("L8(2^7)")
     for i, row in L8_TRIANGLE.items():
-        for j, k in zip(range(i + 1, 8), row):
+        for j, k in zip(range(i + 1, 8), row, strict=False):
             assert table[(i, j)] == (k,)
 
 
@@ -146,7 +177,7 @@ def test_l27_interaction_table_equals_the_published_table():
     table = interaction_table("L27(3^13)")
     for i, text in L27_TABLE.items():
         cells = [tuple(sorted(int(x) for x in c.strip("()").split(","))) for c in text.split()]
-        for j, cell in zip(range(i + 1, 14), cells):
+        for j, cell in zip(range(i + 1, 14), cells, strict=False):
             assert table[(i, j)] == cell, (i, j)
 
 
@@ -175,4 +206,4 @@ def test_l18_col1_col2_interaction_is_orthogonal_to_other_columns():
     a = get_array("L18(2^1 3^7)")
     cell = a[:, 0] * 3 + a[:, 1]
     for k in range(2, 8):
-        assert len(Counter(zip(cell, a[:, k]))) == 18
+        assert len(Counter(zip(cell, a[:, k], strict=False))) == 18
