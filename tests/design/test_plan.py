@@ -87,9 +87,7 @@ def factor_sets(draw):
     )
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(factor_sets())
-def test_random_factor_sets_get_balanced_pairwise_orthogonal_factor_columns(spec):
+def _check_balanced_orthogonal(spec):
     try:
         plan = make_plan(spec)
     except DesignError:
@@ -111,3 +109,16 @@ def test_random_factor_sets_get_balanced_pairwise_orthogonal_factor_columns(spec
         for la, lb in itertools.product(ca, cb):
             assert joint[(la, lb)] * n == ca[la] * cb[lb]
     assert sorted(t["order"]) == list(range(1, n + 1))
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(factor_sets())
+def test_random_factor_sets_get_balanced_pairwise_orthogonal_factor_columns(spec):
+    _check_balanced_orthogonal(spec)
+
+
+@pytest.mark.slow
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(factor_sets())
+def test_many_random_factor_sets_slow(spec):
+    _check_balanced_orthogonal(spec)

@@ -1,0 +1,1 @@
+"""Benchmarks run by ``make bench``: each prints our time, a baseline's, and the ratio."""
