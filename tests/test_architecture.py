@@ -1,4 +1,4 @@
-"""Imports point down the layers of docs/architecture.md §2.6; I/O and printing stay at the edges."""
+"""Imports point down the layers (architecture.md §2.6); I/O and printing stay at the edges."""
 
 import ast
 from pathlib import Path
