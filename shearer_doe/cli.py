@@ -13,6 +13,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from shearer_doe import __version__
+from shearer_doe.cli_analyze import add_analyze_command
 from shearer_doe.design.arrays import array_info, list_arrays
 from shearer_doe.errors import ShearerDoeError
 
@@ -86,6 +87,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("experiment", help="experiment.toml")
     p.add_argument("-o", "--output", metavar="OUTDIR", help="output folder (reports/<name>)")
     p.set_defaults(func=_cmd_plan)
+    add_analyze_command(sub)
     return parser
 
 

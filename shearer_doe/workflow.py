@@ -4,12 +4,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from shearer_doe.design.plan import Plan, make_plan
-from shearer_doe.errors import DesignError
-from shearer_doe.io.config import load_experiment
-from shearer_doe.io.tables import write_plan
+import pandas as pd
 
-__all__ = ["plan_experiment", "write_experiment_plan"]
+from shearer_doe.analysis.design_table import design_from_columns, design_from_plan
+from shearer_doe.analysis.summary import AnalysisSettings, ResponseAnalysis, analyze_response
+from shearer_doe.design.plan import Plan, make_plan
+from shearer_doe.errors import ConfigError, DesignError, InvalidParameterError
+from shearer_doe.io.config import load_experiment
+from shearer_doe.io.tables import numeric_columns, read_table, write_plan
+
+__all__ = ["analyze_plan", "analyze_table", "plan_experiment", "write_experiment_plan"]
 
 
 def plan_experiment(path: str | Path) -> Plan:
@@ -36,3 +40,105 @@ def write_experiment_plan(path: str | Path, outdir: str | Path) -> tuple[Plan, d
     """
     plan = plan_experiment(path)
     return plan, write_plan(plan, outdir)
+
+
+def _design_or_config_error(path: Path, build):
+    try:
+        return build()
+    except InvalidParameterError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+
+
+def analyze_table(
+    path: str | Path,
+    columns: list[str],
+    *,
+    response: str | None = None,
+    replicates: list[str] | None = None,
+    empty: list[str] | tuple[str, ...] = (),
+    settings: AnalysisSettings | None = None,
+) -> list[ResponseAnalysis]:
+    """Analyse one response of a table of runs (typed in from a book, or any CSV).
+
+    Parameters
+    ----------
+    path : str or Path
+        CSV with one row per run.
+    columns : list of str
+        Design columns in array order (factors and interaction columns).
+    response : str, optional
+        Column holding one observation per run ...
+    replicates : list of str, optional
+        ... or several columns holding repeated observations of each run (error e2).
+    empty : list of str
+        Empty columns (error e1).
+    settings : AnalysisSettings, optional
+    """
+    path = Path(path)
+    if (response is None) == (replicates is None):
+        raise ConfigError("give exactly one of --response and --replicates.")
+    table = read_table(path)
+    design = _design_or_config_error(path, lambda: design_from_columns(table, columns, empty=empty))
+    ycols = [response] if response is not None else list(replicates or [])
+    y = numeric_columns(table, ycols, path).to_numpy()
+    name = response if response is not None else "+".join(ycols) if len(ycols) < 4 else "y"
+    return [
+        _design_or_config_error(
+            path, lambda: analyze_response(design, y, response=name, settings=settings)
+        )
+    ]
+
+
+def _plan_observations(plan: pd.DataFrame, resp: pd.DataFrame, names: list[str]):
+    """Design rows and observation matrices; replicates side by side when the plan is complete."""
+    merged = plan.merge(resp[["run", *names]], on="run", how="inner", suffixes=("", "_resp"))
+    reps = int(plan["replicate"].max()) if "replicate" in plan else 1
+    complete = len(merged) == len(plan)
+    if reps > 1 and complete and "std_order" in plan:
+        first = merged[merged["replicate"] == 1].sort_values("std_order").reset_index(drop=True)
+        mats = {}
+        for n in names:
+            wide = merged.pivot(index="std_order", columns="replicate", values=n)
+            mats[n] = wide.loc[first["std_order"]].to_numpy(dtype=float)
+        return first, mats
+    return merged.reset_index(drop=True), {n: merged[[n]].to_numpy(dtype=float) for n in names}
+
+
+def analyze_plan(
+    plan_path: str | Path,
+    responses_path: str | Path,
+    *,
+    responses: list[str] | None = None,
+    settings: AnalysisSettings | None = None,
+) -> list[ResponseAnalysis]:
+    """Analyse every response of ``responses.csv`` over the design of ``plan.csv``.
+
+    Runs are matched on the ``run`` column; runs missing from the responses are missing runs
+    (the analysis falls back to OLS and says so). Response columns default to every numeric
+    column of the responses table that is not a plan column.
+    """
+    plan_path, responses_path = Path(plan_path), Path(responses_path)
+    plan, resp = read_table(plan_path), read_table(responses_path)
+    for path, t in ((plan_path, plan), (responses_path, resp)):
+        if "run" not in t.columns:
+            raise ConfigError(f"{path}: needs a `run` column; got {list(t.columns)}.")
+    if responses is None:
+        responses = [
+            c
+            for c in resp.columns
+            if c not in plan.columns and c != "run" and pd.api.types.is_numeric_dtype(resp[c])
+        ]
+        if not responses:
+            raise ConfigError(f"{responses_path}: no numeric response columns besides the plan's.")
+    numeric_columns(resp, responses, responses_path)
+    rows, mats = _plan_observations(plan, resp, responses)
+    if rows.empty:
+        raise ConfigError(f"{responses_path}: no run matches a run of {plan_path}.")
+    design = _design_or_config_error(plan_path, lambda: design_from_plan(rows))
+    return [
+        _design_or_config_error(
+            responses_path,
+            lambda n=n: analyze_response(design, mats[n], response=n, settings=settings),
+        )
+        for n in responses
+    ]

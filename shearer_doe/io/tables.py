@@ -14,8 +14,16 @@ from openpyxl.styles import Alignment, Border, Font, PatternFill, Side
 from openpyxl.utils import get_column_letter
 
 from shearer_doe.design.plan import Plan
+from shearer_doe.errors import ConfigError
 
-__all__ = ["atomic_path", "write_csv", "write_plan", "write_run_sheet"]
+__all__ = [
+    "atomic_path",
+    "numeric_columns",
+    "read_table",
+    "write_csv",
+    "write_plan",
+    "write_run_sheet",
+]
 
 _FILL_IN = ("done", "date", "operator", "notes")
 
@@ -149,3 +157,75 @@ def write_plan(plan: Plan, outdir: str | Path) -> dict[str, Path]:
         "assignment.csv": write_csv(plan.assignment_table(), outdir / "assignment.csv"),
         "plan.xlsx": write_run_sheet(plan, outdir / "plan.xlsx"),
     }
+
+
+def _decode(path: Path, raw: bytes) -> str:
+    if b"\x00" in raw[:4096]:
+        raise ConfigError(f"{path}: binary file, expected a delimited text table.")
+    for encoding in ("utf-8-sig", "gb18030"):
+        try:
+            return raw.decode(encoding)
+        except UnicodeDecodeError:
+            continue
+    raise ConfigError(f"{path}: not UTF-8 or GB18030 text.")
+
+
+def read_table(path: str | Path) -> pd.DataFrame:
+    """Read a CSV (or tab/semicolon separated) table with a header row.
+
+    UTF-8 (with or without BOM) and GB18030 text are accepted; the delimiter is sniffed.
+
+    Raises
+    ------
+    ConfigError
+        Missing, empty or binary file, a file that does not parse as a table, or duplicate
+        column names; the message names the file (and the line where pandas reports one).
+    """
+    import csv
+    import io
+
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: no such file.")
+    text = _decode(path, path.read_bytes())
+    if not text.strip():
+        raise ConfigError(f"{path}: empty file, expected a header row and one row per run.")
+    try:
+        sep = csv.Sniffer().sniff(text.splitlines()[0], delimiters=",;\t").delimiter
+    except csv.Error:
+        sep = ","
+    try:
+        table = pd.read_csv(io.StringIO(text), sep=sep, skipinitialspace=True)
+    except (pd.errors.ParserError, ValueError) as exc:
+        raise ConfigError(f"{path}: not a readable table: {str(exc).strip()}") from None
+    table.columns = [str(c).strip() for c in table.columns]
+    dupes = sorted({c for c in table.columns if list(table.columns).count(c) > 1})
+    if dupes or any(c.startswith("Unnamed:") for c in table.columns):
+        raise ConfigError(f"{path}: header must name every column once; got {list(table.columns)}.")
+    if table.empty:
+        raise ConfigError(f"{path}: the table has a header but no rows.")
+    return table
+
+
+def numeric_columns(table: pd.DataFrame, columns: list[str], path: str | Path) -> pd.DataFrame:
+    """The named columns as floats; text, NaN or a missing column is a :class:`ConfigError`.
+
+    Line numbers in messages count the header as line 1.
+    """
+    missing = [c for c in columns if c not in table.columns]
+    if missing:
+        raise ConfigError(
+            f"{path}: column(s) {missing} not found; the table has {list(table.columns)}."
+        )
+    out = {}
+    for c in columns:
+        values = pd.to_numeric(table[c], errors="coerce")
+        bad = values.isna() | ~values.apply(lambda v: pd.notna(v) and abs(v) != float("inf"))
+        if bad.any():
+            row = int(bad.to_numpy().nonzero()[0][0])
+            raise ConfigError(
+                f"{path}: line {row + 2}, column {c!r}: expected a number; "
+                f"got {table[c].iloc[row]!r}."
+            )
+        out[c] = values.astype(float)
+    return pd.DataFrame(out)

@@ -1,0 +1,43 @@
+"""Factor analysis of orthogonal experiments: range analysis, ANOVA, pooling, S/N, prediction."""
+
+from shearer_doe.analysis.anova import POOL_RULES as POOL_RULES
+from shearer_doe.analysis.anova import AnovaResult as AnovaResult
+from shearer_doe.analysis.anova import AnovaTable as AnovaTable
+from shearer_doe.analysis.anova import anova as anova
+from shearer_doe.analysis.design_table import DesignTable as DesignTable
+from shearer_doe.analysis.design_table import Source as Source
+from shearer_doe.analysis.design_table import design_from_columns as design_from_columns
+from shearer_doe.analysis.design_table import design_from_plan as design_from_plan
+from shearer_doe.analysis.prediction import Prediction as Prediction
+from shearer_doe.analysis.prediction import predict_optimum as predict_optimum
+from shearer_doe.analysis.range_analysis import GOALS as GOALS
+from shearer_doe.analysis.range_analysis import RangeResult as RangeResult
+from shearer_doe.analysis.range_analysis import range_analysis as range_analysis
+from shearer_doe.analysis.sn import SN_KINDS as SN_KINDS
+from shearer_doe.analysis.sn import sn_ratio as sn_ratio
+from shearer_doe.analysis.summary import AnalysisSettings as AnalysisSettings
+from shearer_doe.analysis.summary import ResponseAnalysis as ResponseAnalysis
+from shearer_doe.analysis.summary import analyze_response as analyze_response
+from shearer_doe.analysis.summary import contribution_matrix as contribution_matrix
+
+__all__ = [
+    "GOALS",
+    "POOL_RULES",
+    "SN_KINDS",
+    "AnalysisSettings",
+    "AnovaResult",
+    "AnovaTable",
+    "DesignTable",
+    "Prediction",
+    "RangeResult",
+    "ResponseAnalysis",
+    "Source",
+    "analyze_response",
+    "anova",
+    "contribution_matrix",
+    "design_from_columns",
+    "design_from_plan",
+    "predict_optimum",
+    "range_analysis",
+    "sn_ratio",
+]

@@ -1,0 +1,425 @@
+"""ANOVA for orthogonal-array experiments (方差分析), with error from empty columns and replicates.
+
+Conventions (``../shared/docs/doe.md`` §3.2-§3.4): ``SS_j = Σ K_ij² / n_ij - CT`` per design
+column, an interaction's SS is the sum over its columns, the error is everything the model does
+not explain — the empty columns (e1) plus the replicate scatter (e2) —, ``F_j = MS_j / MS_e``,
+marks ``**`` above F0.01 and ``*`` above F0.05, percent contribution ``SS_j / SS_T`` and Taguchi's
+ρ with pure SS ``S'_j = SS_j - f_j V_e``. When the cell counts are not proportional (missing
+runs) the SS come from statsmodels OLS with type-2 SS instead, and the result says so.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from shearer_doe.analysis.design_table import DesignTable, Source
+from shearer_doe.errors import InvalidParameterError
+
+__all__ = [
+    "POOL_RULES",
+    "AnovaResult",
+    "AnovaTable",
+    "anova",
+    "as_observations",
+    "raw_sums_of_squares",
+]
+
+POOL_RULES = ("none", "ms-below-error", "f-below-2", "pool-half", "manual")
+ROW_COLUMNS = (
+    "source",
+    "role",
+    "ss",
+    "df",
+    "ms",
+    "f",
+    "p",
+    "contribution_pct",
+    "rho_pct",
+    "mark",
+    "pooled",
+    "f_crit_05",
+    "f_crit_01",
+)
+
+
+def as_observations(y: np.ndarray | pd.Series | pd.DataFrame, n_runs: int) -> np.ndarray:
+    """Return ``y`` as a float array (runs x replicates), checked finite.
+
+    Raises
+    ------
+    InvalidParameterError
+        When the shape does not match ``n_runs`` or a value is NaN or infinite.
+    """
+    arr = np.asarray(y, dtype=float)
+    if arr.ndim == 1:
+        arr = arr[:, None]
+    if arr.ndim != 2 or arr.shape[0] != n_runs or arr.shape[1] < 1:
+        raise InvalidParameterError(
+            f"`y` must have one row per run ({n_runs}); got shape {np.shape(y)}."
+        )
+    if not np.all(np.isfinite(arr)):
+        bad = sorted({int(i) + 1 for i in np.argwhere(~np.isfinite(arr))[:, 0]})
+        raise InvalidParameterError(f"`y` must be finite; runs {bad[:10]} hold NaN or inf.")
+    return arr
+
+
+@dataclass(frozen=True, slots=True)
+class RawSS:
+    """Sums of squares before any error is formed."""
+
+    model: dict[str, tuple[float, int]]  # source -> (ss, df)
+    roles: dict[str, str]  # source -> "factor" | "interaction"
+    empty: dict[str, tuple[float, int]]
+    total_ss: float
+    total_df: int
+    e2_ss: float
+    e2_df: int
+    method: str
+    ols_max_abs_diff: float | None
+
+
+def _column_ss(levels: pd.Series, y: np.ndarray) -> float:
+    total = y.sum()
+    n = y.size
+    ss = -(total**2) / n
+    for level in pd.unique(levels):
+        block = y[(levels == level).to_numpy()]
+        ss += block.sum() ** 2 / block.size
+    return float(ss)
+
+
+def _source_df(design: DesignTable, s: Source) -> int:
+    return int(sum(design.levels[c].nunique() - 1 for c in s.columns))
+
+
+def _ols_ss(design: DesignTable, y: np.ndarray) -> dict[str, float]:
+    """Type-2 SS of every design column from statsmodels OLS (safe aliases f0, f1, ...)."""
+    import statsmodels.formula.api as smf
+    from statsmodels.stats.anova import anova_lm
+
+    cols = [c for s in design.model_sources() for c in s.columns]
+    alias = {c: f"f{k}" for k, c in enumerate(cols)}
+    reps = y.shape[1]
+    frame = pd.DataFrame(
+        {alias[c]: np.repeat(design.levels[c].astype(str).to_numpy(), reps) for c in cols}
+    )
+    frame["y"] = y.reshape(-1)
+    formula = "y ~ " + " + ".join(f"C({a}, Sum)" for a in alias.values())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        fit = smf.ols(formula, data=frame).fit()
+        # type 2 needs residual df for its F tests; a saturated fit gets sequential SS
+        table = anova_lm(fit, typ=2 if fit.df_resid > 0.5 else 1)
+    return {c: float(table.loc[f"C({alias[c]}, Sum)", "sum_sq"]) for c in cols}
+
+
+def raw_sums_of_squares(design: DesignTable, y: np.ndarray, *, check_ols: bool = True) -> RawSS:
+    """SS of every source, total SS and replicate SS.
+
+    Uses the K-sum formulas when the design's cell counts are proportional, else OLS type 2.
+    With ``check_ols`` the K-sum result is re-derived through OLS and the largest absolute
+    difference is recorded.
+    """
+    y = as_observations(y, design.n_runs)
+    n, reps = y.shape
+    total_ss = float(((y - y.mean()) ** 2).sum())
+    e2_ss = float(((y - y.mean(axis=1, keepdims=True)) ** 2).sum())
+    balanced = design.is_proportional()
+    col_ss: dict[str, float]
+    if balanced:
+        col_ss = {
+            c: _column_ss(
+                design.levels[c].loc[np.repeat(np.arange(n), reps)].reset_index(drop=True),
+                y.reshape(-1),
+            )
+            for c in design.columns
+        }
+    else:
+        col_ss = _ols_ss(design, y)
+    diff = None
+    if balanced and check_ols and design.model_sources():
+        ols = _ols_ss(design, y)
+        diff = max(abs(ols[c] - col_ss[c]) for c in ols)
+    model = {
+        s.name: (sum(col_ss[c] for c in s.columns), _source_df(design, s))
+        for s in design.model_sources()
+    }
+    empty = {
+        s.name: (col_ss[s.columns[0]], _source_df(design, s)) if balanced else (np.nan, 0)
+        for s in design.sources
+        if s.role == "empty"
+    }
+    roles = {s.name: s.role for s in design.model_sources()}
+    return RawSS(
+        model,
+        roles,
+        empty,
+        total_ss,
+        n * reps - 1,
+        e2_ss,
+        n * (reps - 1),
+        "k-sums" if balanced else "ols-type2",
+        diff,
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class AnovaTable:
+    """One ANOVA table (unpooled or pooled).
+
+    Attributes
+    ----------
+    rows : pandas.DataFrame
+        One row per factor or interaction source, columns :data:`ROW_COLUMNS`: ``ss``, ``df``,
+        ``ms``, ``f``, ``p``, ``contribution_pct`` (SS/SS_T x 100), ``rho_pct`` (Taguchi ρ),
+        ``mark`` (``**``, ``*`` or empty), ``pooled``, and the critical F at 5 % and 1 %. F, p
+        and ρ are None when there is no error df, and for pooled rows.
+    error : dict
+        ``ss``, ``df``, ``ms``, ``contribution_pct``, ``rho_pct``, and the parts: ``e1_ss``,
+        ``e1_df`` (empty columns and other unexplained columns), ``e2_ss``, ``e2_df``
+        (replicates), ``pooled_ss``, ``pooled_df``.
+    total : dict
+        ``ss`` and ``df``.
+    rule : str
+        Pooling rule that produced the table (``"none"`` for the unpooled table).
+    pooled_sources : tuple of str
+    """
+
+    rows: pd.DataFrame
+    error: dict
+    total: dict
+    rule: str = "none"
+    pooled_sources: tuple[str, ...] = ()
+
+    @property
+    def saturated(self) -> bool:
+        """True when the table has no error degrees of freedom."""
+        return self.error["df"] == 0
+
+    def to_dict(self) -> dict:
+        """JSON-ready form: ``{"rows": [...], "error": {...}, "total": {...}, "rule": ...}``."""
+        rows = [
+            {k: _plain(v) for k, v in row.items()} for row in self.rows.to_dict(orient="records")
+        ]
+        return {
+            "rows": rows,
+            "error": {k: _plain(v) for k, v in self.error.items()},
+            "total": {k: _plain(v) for k, v in self.total.items()},
+            "rule": self.rule,
+            "pooled_sources": list(self.pooled_sources),
+        }
+
+
+def _plain(v):
+    if v is None:
+        return None
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return None if not np.isfinite(v) else float(v)
+    if isinstance(v, np.bool_):
+        return bool(v)
+    return v
+
+
+@dataclass(frozen=True, slots=True)
+class AnovaResult:
+    """ANOVA of one response.
+
+    Attributes
+    ----------
+    response : str
+    unpooled : AnovaTable
+    pooled : AnovaTable or None
+        The table after pooling by ``pooled.rule``; None when ``pool="none"``.
+    method : {"k-sums", "ols-type2"}
+    ols_max_abs_diff : float or None
+        Largest |SS_K-sum - SS_OLS| over the columns (None when OLS was the method).
+    warnings : tuple of str
+    """
+
+    response: str
+    unpooled: AnovaTable
+    pooled: AnovaTable | None
+    method: str
+    ols_max_abs_diff: float | None
+    warnings: tuple[str, ...] = field(default=())
+
+    @property
+    def final(self) -> AnovaTable:
+        """The pooled table when there is one, else the unpooled table."""
+        return self.pooled if self.pooled is not None else self.unpooled
+
+
+def _mark(f: float | None, f05: float | None, f01: float | None) -> str:
+    if f is None or f05 is None:
+        return ""
+    return "**" if f > f01 else "*" if f > f05 else ""
+
+
+def build_table(raw: RawSS, pooled: tuple[str, ...] = (), rule: str = "none") -> AnovaTable:
+    """Form the error from what the model leaves (plus pooled sources) and fill the table."""
+    model_ss = sum(ss for ss, _ in raw.model.values())
+    model_df = sum(df for _, df in raw.model.values())
+    rest_ss = max(raw.total_ss - model_ss, 0.0)
+    rest_df = raw.total_df - model_df
+    pooled_ss = sum(raw.model[s][0] for s in pooled)
+    pooled_df = sum(raw.model[s][1] for s in pooled)
+    err_ss, err_df = rest_ss + pooled_ss, rest_df + pooled_df
+    ms_e = err_ss / err_df if err_df > 0 else None
+    sst = raw.total_ss
+    rows = []
+    unpooled_df = 0
+    for name, (ss, df) in raw.model.items():
+        is_pooled = name in pooled
+        f = p = rho = f05 = f01 = None
+        if ms_e is not None and not is_pooled:
+            unpooled_df += df
+            f05 = float(stats.f.isf(0.05, df, err_df))
+            f01 = float(stats.f.isf(0.01, df, err_df))
+            if ms_e > 0:
+                f = (ss / df) / ms_e
+                p = float(stats.f.sf(f, df, err_df))
+            rho = (ss - df * ms_e) / sst * 100 if sst > 0 else None
+        rows.append(
+            {
+                "source": name,
+                "role": raw.roles[name],
+                "ss": ss,
+                "df": df,
+                "ms": ss / df,
+                "f": f,
+                "p": p,
+                "contribution_pct": ss / sst * 100 if sst > 0 else None,
+                "rho_pct": rho,
+                "mark": _mark(f, f05, f01),
+                "pooled": is_pooled,
+                "f_crit_05": f05,
+                "f_crit_01": f01,
+            }
+        )
+    error = {
+        "ss": err_ss,
+        "df": err_df,
+        "ms": ms_e,
+        "contribution_pct": err_ss / sst * 100 if sst > 0 else None,
+        "rho_pct": (err_ss + ms_e * unpooled_df) / sst * 100
+        if ms_e is not None and sst > 0
+        else None,
+        "e1_ss": max(rest_ss - raw.e2_ss, 0.0),
+        "e1_df": rest_df - raw.e2_df,
+        "e2_ss": raw.e2_ss,
+        "e2_df": raw.e2_df,
+        "pooled_ss": pooled_ss,
+        "pooled_df": pooled_df,
+    }
+    table = pd.DataFrame(rows, columns=list(ROW_COLUMNS)).astype(object)
+    table = table.where(pd.notna(table), None)
+    return AnovaTable(table, error, {"ss": sst, "df": raw.total_df}, rule, tuple(pooled))
+
+
+def _pool_choice(raw: RawSS, table: AnovaTable, rule: str, manual: tuple[str, ...]) -> tuple:
+    rows = table.rows.set_index("source")
+    if rule == "manual":
+        unknown = [m for m in manual if m not in raw.model]
+        if unknown or not manual:
+            raise InvalidParameterError(
+                f"`pool=manual:...` must name sources from {list(raw.model)}; got {list(manual)}."
+            )
+        return tuple(manual)
+    if rule in ("ms-below-error", "f-below-2"):
+        if table.saturated:
+            return ()
+        ms_e = table.error["ms"]
+        if rule == "ms-below-error":
+            return tuple(s for s in rows.index if rows.at[s, "ms"] <= ms_e)
+        return tuple(s for s in rows.index if rows.at[s, "f"] is not None and rows.at[s, "f"] < 2)
+    # pool-half: pool the smallest SS one at a time until error df >= half the total df
+    chosen: list[str] = []
+    err_df = table.error["df"]
+    for s in sorted(raw.model, key=lambda k: raw.model[k][0]):
+        if err_df >= raw.total_df / 2 or len(chosen) == len(raw.model) - 1:
+            break
+        chosen.append(s)
+        err_df += raw.model[s][1]
+    return tuple(chosen)
+
+
+def parse_pool(pool: str) -> tuple[str, tuple[str, ...]]:
+    """Split ``"manual:A,B"`` into ``("manual", ("A", "B"))``; check the rule name."""
+    rule, _, rest = pool.partition(":")
+    if rule not in POOL_RULES:
+        raise InvalidParameterError(
+            f"`pool` must be one of {list(POOL_RULES)} (manual as manual:A,B); got {pool!r}."
+        )
+    return rule, tuple(x.strip() for x in rest.split(",") if x.strip())
+
+
+def anova(
+    design: DesignTable,
+    y: np.ndarray | pd.Series | pd.DataFrame,
+    *,
+    response: str = "y",
+    pool: str = "none",
+) -> AnovaResult:
+    """ANOVA of one response over the design's sources.
+
+    Parameters
+    ----------
+    design : DesignTable
+    y : array-like, shape (runs,) or (runs, replicates)
+    response : str
+        Name used in the result.
+    pool : str
+        ``"none"``, ``"ms-below-error"`` (pool MS_j <= MS_e, the textbook rule),
+        ``"f-below-2"``, ``"pool-half"`` (Taguchi: smallest SS first until the error has half the
+        total df) or ``"manual:A,B"``.
+
+    Returns
+    -------
+    AnovaResult
+
+    Raises
+    ------
+    InvalidParameterError
+        For a bad ``y`` or pooling rule.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from shearer_doe.analysis.design_table import design_from_columns
+    >>> t = pd.DataFrame({"A": [1, 1, 2, 2], "B": [1, 2, 1, 2]})
+    >>> res = anova(design_from_columns(t, ["A", "B"]), [[1, 2], [3, 4], [5, 6], [7, 9]])
+    >>> round(res.unpooled.rows.loc[0, "ss"], 4), res.unpooled.error["df"]
+    (36.125, 5)
+    """
+    rule, manual = parse_pool(pool)
+    raw = raw_sums_of_squares(design, as_observations(y, design.n_runs))
+    unpooled = build_table(raw)
+    notes = []
+    if raw.method == "ols-type2":
+        notes.append(
+            "cell counts are not proportional (missing runs?): SS from OLS type 2, "
+            "K-sum formulas not used"
+        )
+    if unpooled.saturated:
+        notes.append(
+            "saturated design: no error df, so only SS and % are reported; "
+            "pool small effects (e.g. --pool pool-half) or add empty columns/replicates"
+        )
+    pooled = None
+    if rule != "none":
+        chosen = _pool_choice(raw, unpooled, rule, manual)
+        pooled = build_table(raw, chosen, rule)
+        notes.append(
+            f"pooled by rule {rule!r}: {list(chosen) or 'nothing'}; pooling after "
+            "seeing the data biases F upward, so both tables are shown"
+        )
+        if pooled.saturated:
+            notes.append("the pooled table still has no error df")
+    return AnovaResult(response, unpooled, pooled, raw.method, raw.ols_max_abs_diff, tuple(notes))

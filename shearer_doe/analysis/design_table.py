@@ -1,0 +1,248 @@
+"""The design side of an analysis: which table columns are factors, interactions or empty.
+
+A :class:`DesignTable` holds, for every run, the level of every design column, and groups the
+columns into *sources* of variation: a factor (one column, or one factor column of a plan), an
+interaction (one or more columns, e.g. the two columns of a 3-level A x B in L27), or an empty
+column (``e1``, ``e2`` ...: error). It works on any table: a plan made by this toolkit, or a
+table typed in from a paper.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from shearer_doe.errors import InvalidParameterError
+
+__all__ = ["DesignTable", "Source", "design_from_columns", "design_from_plan", "level_order"]
+
+_SUFFIX = re.compile(r"(?:[_.]\d+|\(\d+\))$")
+_ROLES = ("factor", "interaction", "empty")
+
+
+@dataclass(frozen=True, slots=True)
+class Source:
+    """One source of variation.
+
+    Attributes
+    ----------
+    name : str
+        ``"A"``, ``"AxB"``, ``"e1"``.
+    role : {"factor", "interaction", "empty"}
+    columns : tuple of str
+        Design-table columns it spans.
+    factors : tuple of str
+        For an interaction, the two factor names; else ``(name,)`` or ``()``.
+    """
+
+    name: str
+    role: str
+    columns: tuple[str, ...]
+    factors: tuple[str, ...] = ()
+
+
+def level_order(values: pd.Series) -> list:
+    """Levels of a column in report order: numeric ascending, else order of first appearance.
+
+    Examples
+    --------
+    >>> level_order(pd.Series([3, 1, 2, 1]))
+    [1, 2, 3]
+    >>> level_order(pd.Series(["wet", "dry", "wet"]))
+    ['wet', 'dry']
+    """
+    uniq = [v.item() if isinstance(v, np.generic) else v for v in pd.unique(values)]
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in uniq):
+        return sorted(uniq)
+    return uniq
+
+
+@dataclass(frozen=True, slots=True)
+class DesignTable:
+    """Levels of every design column for every run, and the sources they form.
+
+    Attributes
+    ----------
+    levels : pandas.DataFrame
+        Runs x design columns; values are the level labels as they stand in the table.
+    sources : tuple of Source
+        In column order.
+    """
+
+    levels: pd.DataFrame
+    sources: tuple[Source, ...]
+
+    def __post_init__(self) -> None:
+        seen: set[str] = set()
+        for s in self.sources:
+            if s.role not in _ROLES:
+                raise InvalidParameterError(f"`role` must be one of {_ROLES}; got {s.role!r}.")
+            for c in s.columns:
+                if c not in self.levels.columns:
+                    raise InvalidParameterError(f"design column {c!r} is not in the table.")
+                if c in seen:
+                    raise InvalidParameterError(f"design column {c!r} belongs to two sources.")
+                seen.add(c)
+        for c in seen:
+            if self.levels[c].nunique() < 2:
+                raise InvalidParameterError(
+                    f"design column {c!r} must have at least 2 levels; got "
+                    f"{self.levels[c].unique().tolist()!r}."
+                )
+
+    @property
+    def n_runs(self) -> int:
+        """Number of runs (rows)."""
+        return len(self.levels)
+
+    @property
+    def columns(self) -> list[str]:
+        """Every design column, in source order."""
+        return [c for s in self.sources for c in s.columns]
+
+    def source(self, name: str) -> Source:
+        """The source called ``name``."""
+        for s in self.sources:
+            if s.name == name:
+                return s
+        raise InvalidParameterError(
+            f"`source` must be one of {[s.name for s in self.sources]}; got {name!r}."
+        )
+
+    def model_sources(self) -> list[Source]:
+        """Factor and interaction sources (everything that is not an empty column)."""
+        return [s for s in self.sources if s.role != "empty"]
+
+    def is_proportional(self) -> bool:
+        """True when every pair of columns has proportional cell counts ``n_ij = n_i n_j / N``.
+
+        This is what makes the K-sum formulas exact (orthogonal arrays, dummy levels included);
+        missing runs break it, and the analysis falls back to OLS.
+        """
+        n = self.n_runs
+        cols = self.columns
+        for i, a in enumerate(cols):
+            for b in cols[i + 1 :]:
+                joint = pd.crosstab(self.levels[a], self.levels[b]).to_numpy(dtype=float)
+                expected = np.outer(joint.sum(axis=1), joint.sum(axis=0)) / n
+                if not np.allclose(joint, expected):
+                    return False
+        return True
+
+
+def _interaction_parts(name: str, factors: set[str]) -> tuple[str, str] | None:
+    """``("A", "B")`` when ``name`` is ``AxB``, ``A*B``, ``A×B`` or ``A:B`` (optional suffix)."""
+    for stem in (name, _SUFFIX.sub("", name)):
+        for i, ch in enumerate(stem):
+            if ch in "x*×:":
+                a, b = stem[:i].strip(), stem[i + 1 :].strip()
+                if a in factors and b in factors and a != b:
+                    return a, b
+    return None
+
+
+def design_from_columns(
+    table: pd.DataFrame, columns: list[str], *, empty: list[str] | tuple[str, ...] = ()
+) -> DesignTable:
+    """Build a design from the named columns of a table typed in or read from CSV.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+    columns : list of str
+        The design columns in array order, factors and interaction columns alike. A name such as
+        ``"AxB"`` (or ``A*B``, ``A×B``) whose parts are factor columns is an interaction; several
+        columns of one interaction are told apart by a suffix (``AxB_1``, ``AxB_2``) and form one
+        source.
+    empty : list of str
+        Columns left empty (they form the error e1). They may be listed in ``columns`` or not.
+
+    Raises
+    ------
+    InvalidParameterError
+        For a missing or duplicated column, or a column with one level.
+
+    Examples
+    --------
+    >>> t = pd.DataFrame({"A": [1, 1, 2, 2], "B": [1, 2, 1, 2], "AxB": [1, 2, 2, 1]})
+    >>> [(s.name, s.role) for s in design_from_columns(t, ["A", "B", "AxB"]).sources]
+    [('A', 'factor'), ('B', 'factor'), ('AxB', 'interaction')]
+    """
+    names = list(columns) + [e for e in empty if e not in columns]
+    missing = [c for c in names if c not in table.columns]
+    if missing:
+        raise InvalidParameterError(
+            f"design column(s) {missing} not found; the table has {list(table.columns)}."
+        )
+    if len(set(names)) != len(names):
+        raise InvalidParameterError(f"`columns` must not repeat a column; got {names}.")
+    plain = {c for c in names if c not in empty}
+    factor_names = {c for c in plain if _interaction_parts(c, plain - {c}) is None}
+    sources: list[Source] = []
+    groups: dict[tuple[str, str], list[str]] = {}
+    for c in names:
+        parts = None if c in empty else _interaction_parts(c, factor_names)
+        if c in empty:
+            sources.append(Source(c, "empty", (c,)))
+        elif parts is None:
+            sources.append(Source(c, "factor", (c,), (c,)))
+        elif parts in groups:
+            groups[parts].append(c)
+        else:
+            groups[parts] = [c]
+            sources.append(Source(f"{parts[0]}x{parts[1]}", "interaction", (), parts))
+    sources = [
+        Source(s.name, s.role, tuple(groups[s.factors]), s.factors)
+        if s.role == "interaction"
+        else s
+        for s in sources
+    ]
+    return DesignTable(table[names].reset_index(drop=True), tuple(sources))
+
+
+def design_from_plan(plan_table: pd.DataFrame) -> DesignTable:
+    """Build a design from a ``plan.csv`` table written by ``shearer-doe plan``.
+
+    Factor sources use the factor columns (actual levels, so dummy levels are analysed by the
+    factor's real levels); interaction and empty sources use the coded ``colN:name`` columns.
+
+    Raises
+    ------
+    InvalidParameterError
+        When the table has no coded ``colN:name`` design columns.
+    """
+    coded = [c for c in plan_table.columns if re.match(r"^col[\dff+]+:", str(c))]
+    if not coded:
+        raise InvalidParameterError(
+            "the plan table has no coded design columns named 'colN:name'; "
+            "was it written by `shearer-doe plan`?"
+        )
+    levels: dict[str, pd.Series] = {}
+    sources: list[Source] = []
+    inter: dict[str, list[str]] = {}
+    for c in coded:
+        name = c.split(":", 1)[1]
+        if re.fullmatch(r"e\d+", name):
+            levels[name] = plan_table[c]
+            sources.append(Source(name, "empty", (name,)))
+        elif "*" in name:
+            a, b = name.split("*", 1)
+            label = f"{a}x{b}"
+            key = f"{label}_{len(inter.get(label, [])) + 1}"
+            levels[key] = plan_table[c]
+            if label not in inter:
+                sources.append(Source(label, "interaction", (), (a, b)))
+            inter.setdefault(label, []).append(key)
+        else:
+            if name not in plan_table.columns:
+                raise InvalidParameterError(f"plan column {name!r} (factor of {c!r}) is missing.")
+            levels[name] = plan_table[name]
+            sources.append(Source(name, "factor", (name,), (name,)))
+    sources = [
+        Source(s.name, s.role, tuple(inter[s.name]), s.factors) if s.role == "interaction" else s
+        for s in sources
+    ]
+    return DesignTable(pd.DataFrame(levels).reset_index(drop=True), tuple(sources))

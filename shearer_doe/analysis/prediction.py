@@ -1,0 +1,160 @@
+"""Prediction at the optimum and its confidence intervals (``../shared/docs/doe.md`` §3.6).
+
+The additive model over the retained effects S: ``μ̂ = ȳ + Σ_{j∈S} (k_j,opt - ȳ)``; a retained
+interaction A x B uses its best cell mean ``(ȳ_AiBj - ȳ)`` in place of the A, B and A x B terms.
+The effective number of replications is ``n_eff = N / (1 + Σ_{j∈S} f_j)`` (an interaction cell
+counts f_A + f_B + f_AxB). The confidence interval of the mean at the optimum is
+``μ̂ ± sqrt(F_α(1, f_e) V_e / n_eff)``, and that of a confirmation experiment of r runs is
+``μ̂ ± sqrt(F_α(1, f_e) V_e (1/n_eff + 1/r))``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy import stats
+
+from shearer_doe.analysis.anova import AnovaTable
+from shearer_doe.analysis.range_analysis import RangeResult
+from shearer_doe.errors import InvalidParameterError
+
+__all__ = ["Prediction", "predict_optimum", "retained_sources"]
+
+
+@dataclass(frozen=True, slots=True)
+class Prediction:
+    """Predicted response at the optimum.
+
+    Attributes
+    ----------
+    terms : list of str
+        Retained sources (interactions as cells).
+    levels : dict
+        Best level of every factor in the retained terms.
+    mean : float
+    n_eff : float
+    alpha : float
+    ci : list of float or None
+        ``[low, high]`` for the mean at the optimum; None without error df.
+    confirmation_runs : int
+    confirmation_ci : list of float or None
+    warnings : list of str
+    """
+
+    terms: list[str]
+    levels: dict
+    mean: float
+    n_eff: float
+    alpha: float
+    ci: list[float] | None
+    confirmation_runs: int
+    confirmation_ci: list[float] | None
+    warnings: list[str]
+
+    def to_dict(self) -> dict:
+        """JSON-ready form."""
+        return asdict(self)
+
+
+def retained_sources(table: AnovaTable, alpha: float = 0.05) -> list[str]:
+    """Sources of ``table`` significant at ``alpha`` (unpooled rows with p < alpha)."""
+    rows = table.rows
+    keep = [
+        r["source"]
+        for _, r in rows.iterrows()
+        if not r["pooled"] and r["p"] is not None and r["p"] < alpha
+    ]
+    return keep
+
+
+def _terms(rng: RangeResult, table: AnovaTable, retain: list[str]) -> tuple[list, dict, int, list]:
+    rows = table.rows.set_index("source")
+    df = {s: int(rows.at[s, "df"]) for s in rows.index}
+    notes: list[str] = []
+    levels: dict = {}
+    deltas: list[float] = []
+    used_df = 0
+    covered: set[str] = set()
+    for s in retain:
+        if s in rng.cells:
+            cell = rng.cells[s]
+            a, b = cell["factors"]
+            if covered & {a, b}:
+                notes.append(f"{s}: a factor is already set by another interaction; skipped")
+                continue
+            if cell["best"] is None:
+                raise InvalidParameterError(f"no best cell for {s} (nominal goal needs a target)")
+            levels[a], levels[b] = cell["best"]
+            deltas.append(cell["best_mean"] - rng.grand_mean)
+            used_df += df[s] + df.get(a, 0) + df.get(b, 0)
+            covered |= {a, b}
+    for s in retain:
+        if s in rng.cells or s in covered:
+            continue
+        row = rng.column(s)
+        if row["best_level"] is None:
+            raise InvalidParameterError(f"no best level for {s} (nominal goal needs a target)")
+        levels[s] = row["best_level"]
+        deltas.append(row["k"][row["levels"].index(row["best_level"])] - rng.grand_mean)
+        used_df += df[s]
+    return deltas, levels, used_df, notes
+
+
+def predict_optimum(
+    rng: RangeResult,
+    table: AnovaTable,
+    *,
+    retain: list[str] | None = None,
+    alpha: float = 0.05,
+    confirmation_runs: int = 1,
+    n_obs: int,
+    observed: np.ndarray | None = None,
+) -> Prediction:
+    """Predict the response at the best levels of the retained effects.
+
+    Parameters
+    ----------
+    rng : RangeResult
+        Level means and two-way cells of the response.
+    table : AnovaTable
+        The final (pooled or unpooled) ANOVA table: error variance and df.
+    retain : list of str, optional
+        Sources to keep; default the significant ones (p < ``alpha``).
+    alpha : float, default 0.05
+    confirmation_runs : int, default 1
+    n_obs : int
+        Total number of observations N.
+    observed : ndarray, optional
+        The observations, to warn when the prediction leaves their feasible range.
+
+    Returns
+    -------
+    Prediction
+    """
+    retain = retained_sources(table, alpha) if retain is None else list(retain)
+    deltas, levels, used_df, notes = _terms(rng, table, retain)
+    mean = rng.grand_mean + float(sum(deltas))
+    n_eff = n_obs / (1 + used_df)
+    ci = conf = None
+    if table.error["df"] > 0 and table.error["ms"] is not None:
+        f = float(stats.f.isf(alpha, 1, table.error["df"]))
+        half = float(np.sqrt(f * table.error["ms"] / n_eff))
+        half_c = float(np.sqrt(f * table.error["ms"] * (1 / n_eff + 1 / confirmation_runs)))
+        ci, conf = [mean - half, mean + half], [mean - half_c, mean + half_c]
+    else:
+        notes.append("no error df: no confidence interval (pool small effects)")
+    if not retain:
+        notes.append(f"no source is significant at alpha = {alpha}: the prediction is the mean")
+    if observed is not None and observed.size:
+        lo, hi = float(np.min(observed)), float(np.max(observed))
+        if lo >= 0 > mean:
+            notes.append(
+                f"predicted mean {mean:.4g} is negative for a response that is never "
+                "negative: outside the feasible range; use S/N or a log transform"
+            )
+        elif not lo <= mean <= hi:
+            notes.append(
+                f"predicted mean {mean:.4g} lies outside the observed range [{lo:.4g}, {hi:.4g}]"
+            )
+    return Prediction(retain, levels, mean, n_eff, alpha, ci, confirmation_runs, conf, notes)
