@@ -26,7 +26,8 @@ PURE = ("design", "signals", "dynamics", "analysis")
 def _modules():
     for path in sorted(PKG.rglob("*.py")):
         rel = path.relative_to(PKG).with_suffix("")
-        yield rel.parts[0] if len(rel.parts) > 1 else rel.parts[0].removeprefix("cli_"), path
+        name = rel.parts[0]
+        yield "cli" if name.startswith("cli_") else name, path
 
 
 def _imports(tree):

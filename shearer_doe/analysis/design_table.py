@@ -134,14 +134,24 @@ class DesignTable:
 
 
 def _interaction_parts(name: str, factors: set[str]) -> tuple[str, str] | None:
-    """``("A", "B")`` when ``name`` is ``AxB``, ``A*B``, ``A×B`` or ``A:B`` (optional suffix)."""
+    """``("A", "B")`` when ``name`` is ``AxB``, ``A*B``, ``A×B``, ``A:B`` or ``AB`` (as Taguchi
+    tables write it), with an optional suffix such as ``_2``."""
     for stem in (name, _SUFFIX.sub("", name)):
         for i, ch in enumerate(stem):
             if ch in "x*×:":
                 a, b = stem[:i].strip(), stem[i + 1 :].strip()
                 if a in factors and b in factors and a != b:
                     return a, b
+        for i in range(1, len(stem)):
+            a, b = stem[:i], stem[i:]
+            if a in factors and b in factors and a != b:
+                return a, b
     return None
+
+
+def _grouped(s: Source, columns: list[str]) -> Source:
+    """An interaction source over its columns, named by its column when it has only one."""
+    return Source(columns[0] if len(columns) == 1 else s.name, s.role, tuple(columns), s.factors)
 
 
 def design_from_columns(
@@ -194,12 +204,7 @@ def design_from_columns(
         else:
             groups[parts] = [c]
             sources.append(Source(f"{parts[0]}x{parts[1]}", "interaction", (), parts))
-    sources = [
-        Source(s.name, s.role, tuple(groups[s.factors]), s.factors)
-        if s.role == "interaction"
-        else s
-        for s in sources
-    ]
+    sources = [_grouped(s, groups[s.factors]) if s.role == "interaction" else s for s in sources]
     return DesignTable(table[names].reset_index(drop=True), tuple(sources))
 
 

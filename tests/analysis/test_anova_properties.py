@@ -1,0 +1,134 @@
+"""ANOVA against statsmodels OLS, missing runs, pooling rules, and property tests."""
+
+import numpy as np
+import pandas as pd
+import pytest
+import statsmodels.formula.api as smf
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from statsmodels.stats.anova import anova_lm
+
+from shearer_doe.analysis import anova, design_from_columns, range_analysis
+from shearer_doe.design import get_array
+
+
+def _statsmodels_table(levels: pd.DataFrame, y: np.ndarray, terms: list[str]) -> pd.DataFrame:
+    """Independent OLS ANOVA written here. A factor called 'C' shadows patsy's C() even inside
+    Q(), so the frame's columns get a prefix (doe.md §0.4)."""
+    reps = y.shape[1]
+    frame = pd.DataFrame({f"t_{t}": np.repeat(levels[t].to_numpy(), reps) for t in terms})
+    frame["y"] = y.reshape(-1)
+    formula = "y ~ " + " + ".join(f"C(t_{t})" for t in terms)
+    table = anova_lm(smf.ols(formula, data=frame).fit(), typ=2)
+    table.index = [*terms, "Residual"]
+    return table
+
+
+@pytest.mark.parametrize("reps", [1, 2, 3])
+def test_anova_equals_statsmodels_ols_type2_on_l16_with_empty_columns(reps):
+    rng = np.random.default_rng(7)
+    levels = pd.DataFrame(get_array("L16(4^5)") + 1, columns=["A", "B", "C", "D", "e1"])
+    y = rng.normal(10, 1, (16, reps)) + levels[["A"]].to_numpy() * 0.8
+    ours = anova(design_from_columns(levels, list("ABCD"), empty=["e1"]), y)
+    sm = _statsmodels_table(levels, y, list("ABCD"))
+    rows = ours.unpooled.rows.set_index("source")
+    for t in "ABCD":
+        assert rows.at[t, "ss"] == pytest.approx(sm.at[t, "sum_sq"], rel=1e-10)
+        assert rows.at[t, "f"] == pytest.approx(sm.at[t, "F"], rel=1e-9)
+        assert rows.at[t, "p"] == pytest.approx(sm.at[t, "PR(>F)"], rel=1e-8)
+    assert ours.unpooled.error["ss"] == pytest.approx(sm.at["Residual", "sum_sq"], rel=1e-10)
+    assert ours.unpooled.error["df"] == sm.at["Residual", "df"]
+    assert ours.ols_max_abs_diff < 1e-8
+    assert ours.unpooled.error["e2_df"] == 16 * (reps - 1)
+
+
+def test_missing_run_falls_back_to_ols_and_suppresses_k_sums():
+    levels = pd.DataFrame(get_array("L9(3^4)") + 1, columns=["A", "B", "C", "e"])
+    y = np.array([6.25, 4.97, 4.54, 7.53, 5.54, 5.5, 11.4, 10.9, 8.95])
+    keep = np.arange(9) != 4
+    part = levels[keep].reset_index(drop=True)
+    design = design_from_columns(part, ["A", "B", "C"])
+    res = anova(design, y[keep])
+    assert res.method == "ols-type2"
+    assert any("OLS" in w for w in res.warnings)
+    sm = _statsmodels_table(part, y[keep][:, None], ["A", "B", "C"])
+    rows = res.unpooled.rows.set_index("source")
+    for t in "ABC":
+        assert rows.at[t, "ss"] == pytest.approx(sm.at[t, "sum_sq"], rel=1e-9)
+    with pytest.raises(ValueError, match="not proportional"):
+        range_analysis(design, y[keep])
+
+
+def test_interaction_of_three_level_factors_takes_both_columns_of_l27():
+    cols = [f"c{k}" for k in range(1, 14)]
+    levels = pd.DataFrame(get_array("L27(3^13)") + 1, columns=cols)
+    levels = levels.rename(columns={"c1": "A", "c2": "B", "c3": "AxB_1", "c4": "AxB_2", "c5": "C"})
+    rng = np.random.default_rng(3)
+    a, b = levels["A"].to_numpy(), levels["B"].to_numpy()
+    y = rng.normal(0, 0.3, 27) + (a == 3) * (b == 1) * 2.0
+    design = design_from_columns(levels, ["A", "B", "AxB_1", "AxB_2", "C"])
+    res = anova(design, y)
+    rows = res.unpooled.rows.set_index("source")
+    assert rows.at["AxB", "df"] == 4
+    # SS of the interaction equals the cell-means SS minus the two main effects (closed form)
+    cells = pd.Series(y).groupby([a, b]).transform("mean").to_numpy()
+    ss_cells = ((cells - y.mean()) ** 2).sum()
+    assert rows.at["AxB", "ss"] == pytest.approx(ss_cells - rows.at["A", "ss"] - rows.at["B", "ss"])
+    best = range_analysis(design, y, goal="larger").cells["AxB"]["best"]
+    assert best == (3, 1)
+
+
+def test_pool_half_pools_until_half_the_total_df():
+    levels = pd.DataFrame(get_array("L8(2^7)") + 1, columns=list("ABCDEFG"))
+    y = np.array([10.0, 12, 15, 11, 20, 22, 25, 21])
+    res = anova(design_from_columns(levels, list("ABCDEFG")), y, pool="pool-half")
+    assert res.unpooled.saturated
+    pooled = res.pooled
+    assert pooled.error["df"] >= 7 / 2
+    ss = res.unpooled.rows.set_index("source")["ss"].astype(float)
+    # the pooled sources are the smallest SS
+    assert max(ss[list(pooled.pooled_sources)]) <= min(ss.drop(list(pooled.pooled_sources)))
+
+
+def test_f_below_2_rule():
+    levels = pd.DataFrame(get_array("L9(3^4)") + 1, columns=["A", "B", "C", "e"])
+    y = [6.25, 4.97, 4.54, 7.53, 5.54, 5.5, 11.4, 10.9, 8.95]
+    res = anova(design_from_columns(levels, ["A", "B", "C"], empty=["e"]), y, pool="f-below-2")
+    assert res.pooled.pooled_sources == ("C",)
+
+
+def test_unknown_pool_rule_lists_the_rules():
+    levels = pd.DataFrame(get_array("L4(2^3)") + 1, columns=list("ABC"))
+    with pytest.raises(ValueError, match="ms-below-error"):
+        anova(design_from_columns(levels, ["A", "B"]), [1, 2, 3, 4], pool="magic")
+
+
+@st.composite
+def l16_data(draw):
+    reps = draw(st.integers(1, 3))
+    values = draw(
+        st.lists(st.floats(-1e3, 1e3, allow_nan=False), min_size=16 * reps, max_size=16 * reps)
+    )
+    return np.array(values).reshape(16, reps), draw(st.floats(-1e4, 1e4))
+
+
+@settings(max_examples=30, deadline=None)
+@given(l16_data())
+def test_properties_ss_sum_rank_shift_and_rho(data):
+    y, shift = data
+    levels = pd.DataFrame(get_array("L16(4^5)") + 1, columns=["A", "B", "C", "D", "e1"])
+    design = design_from_columns(levels, list("ABCD"), empty=["e1"])
+    res = anova(design, y)
+    t = res.unpooled
+    total_cols = t.rows["ss"].astype(float).sum() + t.error["e1_ss"] + t.error["e2_ss"]
+    assert total_cols == pytest.approx(t.total["ss"], rel=1e-9, abs=1e-6)
+    if t.total["ss"] > 1e-6:
+        rho = t.rows["rho_pct"].astype(float).sum() + t.error["rho_pct"]
+        assert rho == pytest.approx(100.0, abs=1e-6)
+    r1 = range_analysis(design, y)
+    r2 = range_analysis(design, y + shift)
+    np.testing.assert_allclose(
+        r1.table["R"].astype(float), r2.table["R"].astype(float), atol=1e-6 * max(1.0, abs(shift))
+    )
+    if np.ptp(r1.table["R"].astype(float)) > 1e-3:
+        assert r1.table["rank"].tolist() == r2.table["rank"].tolist()

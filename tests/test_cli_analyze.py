@@ -1,0 +1,196 @@
+"""`shearer-doe analyze` end to end: book tables print the book's numbers; JSON shape; errors."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from openpyxl import load_workbook
+
+from shearer_doe.cli import main
+
+REF = Path(__file__).resolve().parent / "reference"
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_book_l9_prints_the_books_numbers(capsys, tmp_path):
+    out = tmp_path / "a.json"
+    code = main(
+        [
+            "analyze",
+            str(REF / "cn_l9_haowendang.csv"),
+            "--columns",
+            "A,B,C",
+            "--empty",
+            "e",
+            "--response",
+            "y",
+            "--goal",
+            "larger",
+            "--pool",
+            "ms-below-error",
+            "--json",
+            str(out),
+        ]
+    )
+    assert code == 0
+    text = capsys.readouterr().out
+    for number in ("45.4", "6.487", "0.3122", "1.141", "79.58", "11.37", "6.944", "18", "31.25"):
+        assert number in text
+    assert "C△" in text
+    doc = json.loads(out.read_text())
+    r = doc["responses"]["y"]
+    assert set(r) >= {"range", "anova", "anova_pooled", "sn", "prediction"}
+    assert set(r["range"]["A"]) >= {"K", "k", "R", "rank", "best_level"}
+    assert r["range"]["A"]["best_level"] == 3 and r["range"]["A"]["rank"] == 1
+    row = r["anova"]["rows"][0]
+    assert set(row) >= {
+        "source",
+        "ss",
+        "df",
+        "ms",
+        "f",
+        "p",
+        "contribution_pct",
+        "rho_pct",
+        "mark",
+        "pooled",
+    }
+    assert set(r["anova"]["error"]) >= {"ss", "df", "ms"}
+    assert set(r["anova"]["total"]) >= {"ss", "df"}
+    assert r["anova_pooled"]["rows"][2]["pooled"] is True
+    assert r["sn"] is None
+
+
+def test_replicates_and_report_files(tmp_path, capsys):
+    outdir = tmp_path / "rep"
+    code = main(
+        [
+            "analyze",
+            str(REF / "porosity_yang_elhaik.csv"),
+            "--columns",
+            "A,B,AB,D,E,BD,G",
+            "--replicates",
+            "y1,y2",
+            "--goal",
+            "smaller",
+            "--sn",
+            "smaller",
+            "--confirmation-runs",
+            "2",
+            "-o",
+            str(outdir),
+        ]
+    )
+    assert code == 0
+    text = capsys.readouterr().out
+    assert "855.6" in text and "237.5" in text and "-4.875" in text
+    for name in ("index.html", "results.json", "analysis.xlsx", "contribution_matrix.csv"):
+        assert (outdir / name).is_file()
+    pngs = list((outdir / "fig").glob("*.png"))
+    assert pngs and all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in pngs)
+    html = (outdir / "index.html").read_text()
+    for p in pngs:
+        assert f'src="fig/{p.name}"' in html
+    assert "<table" in html
+    assert "anova_y1_y2" in load_workbook(outdir / "analysis.xlsx").sheetnames
+    anova_csv = pd.read_csv(outdir / "anova_y1_y2.csv")
+    assert anova_csv.loc[anova_csv["source"] == "A", "ss"].item() == pytest.approx(855.5625)
+    assert not list(outdir.rglob(".*.tmp"))
+
+
+def test_plan_and_responses_path(tmp_path, capsys):
+    plandir = tmp_path / "plan"
+    assert (
+        main(["plan", str(ROOT / "experiments/thesis-l16/experiment.toml"), "-o", str(plandir)])
+        == 0
+    )
+    plan = pd.read_csv(plandir / "plan.csv")
+    effect = {2: 0.0, 4: 1.0, 6: 2.0, 8: 3.0}
+    rng = np.random.default_rng(1)
+    resp = pd.DataFrame(
+        {
+            "run": plan["run"],
+            "rms_front_guide_y": plan["speed"].map(effect) + rng.normal(0, 0.05, len(plan)),
+            "rms_rear_flat_x": (plan["condition"] == "pitching") * 2.0 + rng.normal(0, 0.05, 16),
+        }
+    )
+    resp.to_csv(tmp_path / "responses.csv", index=False)
+    out = tmp_path / "r.json"
+    assert (
+        main(
+            [
+                "analyze",
+                "--plan",
+                str(plandir / "plan.csv"),
+                "--responses",
+                str(tmp_path / "responses.csv"),
+                "--json",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    doc = json.loads(out.read_text())["responses"]
+    assert doc["rms_front_guide_y"]["range"]["speed"]["rank"] == 1
+    assert doc["rms_front_guide_y"]["range"]["speed"]["best_level"] == 2
+    assert doc["rms_rear_flat_x"]["range"]["condition"]["rank"] == 1
+    assert doc["rms_rear_flat_x"]["range"]["condition"]["levels"][0] == "normal"
+    assert "e1" in doc["rms_rear_flat_x"]["range"]
+    # a missing run: OLS fallback, no K sums
+    resp.iloc[1:].to_csv(tmp_path / "missing.csv", index=False)
+    assert (
+        main(
+            [
+                "analyze",
+                "--plan",
+                str(plandir / "plan.csv"),
+                "--responses",
+                str(tmp_path / "missing.csv"),
+                "--json",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    doc = json.loads(out.read_text())["responses"]["rms_front_guide_y"]
+    assert doc["method"] == "ols-type2" and doc["range"] is None
+
+
+def _write(tmp_path, name, text):
+    p = tmp_path / name
+    p.write_text(text) if isinstance(text, str) else p.write_bytes(text)
+    return p
+
+
+BASE = "A,B,y\n1,1,1.0\n1,2,2.0\n2,1,3.0\n2,2,4.5\n"
+
+
+@pytest.mark.parametrize(
+    ("content", "args", "needle"),
+    [
+        (None, ["--columns", "A,B", "--response", "y"], "no such file"),
+        (BASE, ["--columns", "A,Q", "--response", "y"], "not found"),
+        (BASE, ["--columns", "A,B", "--response", "z"], "not found"),
+        (BASE.replace("4.5", "abc"), ["--columns", "A,B", "--response", "y"], "line 5"),
+        (BASE.replace("4.5", "nan"), ["--columns", "A,B", "--response", "y"], "line 5"),
+        (
+            BASE.replace("1,2,2.0", "1,1,2.0").replace("2,2,4.5", "2,1,4.5"),
+            ["--columns", "A,B", "--response", "y"],
+            "at least 2 levels",
+        ),
+        ("", ["--columns", "A,B", "--response", "y"], "empty file"),
+        (b"\x00\x01\x02PK\x03\x04", ["--columns", "A,B", "--response", "y"], "binary"),
+        (BASE, ["--columns", "A,B"], "exactly one of --response and --replicates"),
+        (BASE, ["--columns", "A,B", "--response", "y", "--pool", "magic"], "pool"),
+        (BASE, ["--columns", "A,B", "--response", "y", "--sn", "nominal"], "2 observations"),
+    ],
+)
+def test_analyze_user_errors_exit_2_one_line(tmp_path, capsys, content, args, needle):
+    path = tmp_path / "t.csv" if content is None else _write(tmp_path, "t.csv", content)
+    assert main(["analyze", str(path), *args, "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert needle in err, err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
