@@ -167,12 +167,27 @@ def _html(sections: list[str], title: str) -> str:
     )
 
 
+def _cell(v) -> str:
+    if v is None or (isinstance(v, float) and v != v):
+        return ""
+    if isinstance(v, bool):
+        return "△" if v else ""
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def _display(frame: pd.DataFrame) -> pd.DataFrame:
+    """Cells as text for HTML: no 'None'/'nan', 4 significant digits, pooled shown as △."""
+    return frame.astype(object).map(_cell)
+
+
 def _section(a: ResponseAnalysis, tables: dict[str, pd.DataFrame], figs: list[str]) -> str:
     parts = [f'<h2 id="{_slug(a.response)}">{html.escape(a.response)}</h2>']
     parts += [f'<p class="warn">{html.escape(w)}</p>' for w in a.warnings]
     for name, frame in tables.items():
         parts.append(f"<h3>{html.escape(name)}</h3>")
-        parts.append(frame.to_html(index=False, na_rep="", float_format=lambda v: f"{v:.4g}"))
+        parts.append(_display(frame).to_html(index=False))
     parts += [f'<img src="fig/{html.escape(f)}" alt="{html.escape(f)}">' for f in figs]
     return "\n".join(parts)
 
