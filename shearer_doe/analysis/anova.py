@@ -83,14 +83,11 @@ class RawSS:
     ols_max_abs_diff: float | None
 
 
-def _column_ss(levels: pd.Series, y: np.ndarray) -> float:
-    total = y.sum()
-    n = y.size
-    ss = -(total**2) / n
-    for level in pd.unique(levels):
-        block = y[(levels == level).to_numpy()]
-        ss += block.sum() ** 2 / block.size
-    return float(ss)
+def _column_ss(codes: np.ndarray, n_levels: int, y: np.ndarray) -> float:
+    """SS_j = Σ K_i² / n_i - CT for one column; ``y`` is runs x replicates."""
+    sums = np.bincount(codes, weights=y.sum(axis=1), minlength=n_levels)
+    counts = np.bincount(codes, minlength=n_levels) * y.shape[1]
+    return float(np.sum(sums[counts > 0] ** 2 / counts[counts > 0]) - y.sum() ** 2 / y.size)
 
 
 def _source_df(design: DesignTable, s: Source) -> int:
@@ -132,13 +129,7 @@ def raw_sums_of_squares(design: DesignTable, y: np.ndarray, *, check_ols: bool =
     balanced = design.is_proportional()
     col_ss: dict[str, float]
     if balanced:
-        col_ss = {
-            c: _column_ss(
-                design.levels[c].loc[np.repeat(np.arange(n), reps)].reset_index(drop=True),
-                y.reshape(-1),
-            )
-            for c in design.columns
-        }
+        col_ss = {c: _column_ss(*design.codes(c), y) for c in design.columns}
     else:
         col_ss = _ols_ss(design, y)
     diff = None

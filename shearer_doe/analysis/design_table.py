@@ -116,6 +116,15 @@ class DesignTable:
         """Factor and interaction sources (everything that is not an empty column)."""
         return [s for s in self.sources if s.role != "empty"]
 
+    def codes(self, column: str) -> tuple[np.ndarray, int]:
+        """0-based integer codes of ``column`` (in :func:`level_order`) and the level count."""
+        order = level_order(self.levels[column])
+        lookup = {v: k for k, v in enumerate(order)}
+        values = self.levels[column].to_numpy(dtype=object)
+        return np.array(
+            [lookup[v.item() if isinstance(v, np.generic) else v] for v in values], dtype=np.int64
+        ), len(order)
+
     def is_proportional(self) -> bool:
         """True when every pair of columns has proportional cell counts ``n_ij = n_i n_j / N``.
 
@@ -123,10 +132,10 @@ class DesignTable:
         missing runs break it, and the analysis falls back to OLS.
         """
         n = self.n_runs
-        cols = self.columns
-        for i, a in enumerate(cols):
-            for b in cols[i + 1 :]:
-                joint = pd.crosstab(self.levels[a], self.levels[b]).to_numpy(dtype=float)
+        codes = [self.codes(c) for c in self.columns]
+        for i, (ca, ma) in enumerate(codes):
+            for cb, mb in codes[i + 1 :]:
+                joint = np.bincount(ca * mb + cb, minlength=ma * mb).reshape(ma, mb)
                 expected = np.outer(joint.sum(axis=1), joint.sum(axis=0)) / n
                 if not np.allclose(joint, expected):
                     return False
