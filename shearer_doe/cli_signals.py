@@ -1,0 +1,96 @@
+"""``shearer-doe inspect`` and ``shearer-doe metrics``: one recording file at a time."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from shearer_doe.errors import ConfigError
+
+__all__ = ["add_signal_commands"]
+
+
+def _read(args: argparse.Namespace):
+    from shearer_doe.io.readers import read_recording
+
+    rec = read_recording(args.file, fs_hz=args.fs_hz)
+    if getattr(args, "channels", None):
+        rec = rec.select([c.strip() for c in args.channels.split(",") if c.strip()])
+    return rec
+
+
+def _inspect(args: argparse.Namespace) -> int:
+    rec = _read(args)
+    print(f"{rec.source}: {rec.format}, {len(rec.channels)} channel(s), sha256 {rec.sha256[:16]}…")
+    print(f"{'channel':<32}{'fs_hz':>12}{'samples':>10}{'duration_s':>12}  unit")
+    for c in rec.channels:
+        print(f"{c.name:<32}{c.fs_hz:>12.6g}{c.n_samples:>10}{c.duration_s:>12.4g}  {c.unit}")
+    for q in rec.quirks:
+        print(f"quirk: {q}")
+    return 0
+
+
+def _metrics(args: argparse.Namespace) -> int:
+    from shearer_doe.io.tables import atomic_path
+    from shearer_doe.signals.metrics import MetricSettings, channel_metrics
+
+    try:
+        settings = MetricSettings(nperseg=args.nperseg)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+    rec = _read(args)
+    results = {}
+    for c in rec.channels:
+        try:
+            results[c.name] = channel_metrics(c, settings)
+        except ValueError as exc:
+            raise ConfigError(f"{rec.source}: {exc}") from None
+    keys = ("rms_ac", "rms_raw", "peak_ac", "crest_factor", "kurtosis", "dominant_hz")
+    print(f"{'channel':<28}" + "".join(f"{k:>14}" for k in keys) + "  unit")
+    for name, m in results.items():
+        cells = "".join(f"{m[k]:>14.6g}" if m[k] is not None else f"{'':>14}" for k in keys)
+        print(f"{name:<28}{cells}  {m['unit']}")
+    for q in rec.quirks:
+        print(f"quirk: {q}")
+    if args.json:
+        doc = {
+            "channels": results,
+            "settings": {
+                **settings.to_dict(),
+                "statistics": "population",
+                "kurtosis": "pearson",
+                "detrend_per_segment": "constant",
+            },
+            "source": rec.source,
+            "sha256": rec.sha256,
+            "quirks": list(rec.quirks),
+        }
+        with atomic_path(args.json) as tmp:
+            tmp.write_text(json.dumps(doc, indent=2), encoding="utf-8")
+        print(f"wrote {args.json}")
+    return 0
+
+
+def add_signal_commands(sub: argparse._SubParsersAction) -> None:
+    """Register ``inspect`` and ``metrics``."""
+    p = sub.add_parser(
+        "inspect",
+        help="channels, rates, units, durations and quirks of a file",
+        description="Read a recording (MAT, UFF, TDMS, LVM, CSV/TXT, HDF5, WAV, "
+        "IDE) and list its channels and any quirk found.",
+    )
+    p.add_argument("file")
+    p.add_argument("--fs-hz", type=float, help="sampling rate for formats that carry none")
+    p.set_defaults(func=_inspect)
+    p = sub.add_parser(
+        "metrics",
+        help="vibration metrics of every channel of a file",
+        description="Per-channel metrics (signal.md §2): population statistics, "
+        "Welch PSD (Hann, 50 %% overlap, constant detrend).",
+    )
+    p.add_argument("file")
+    p.add_argument("--fs-hz", type=float, help="sampling rate for formats that carry none")
+    p.add_argument("--channels", help="comma-separated channel names (default all)")
+    p.add_argument("--nperseg", type=int, help="Welch segment length (default: Δf <= 1 Hz)")
+    p.add_argument("--json", metavar="OUT.json", help="write the metrics as JSON")
+    p.set_defaults(func=_metrics)

@@ -1,0 +1,304 @@
+"""Vibration metrics of one channel, exactly as ``../shared/docs/signal.md`` §2 defines them.
+
+Population statistics (ddof = 0) on the mean-removed signal ``xc = x - mean(x)``: RMS (ac and
+raw), peak (``max|xc|``), peak-to-peak, crest factor, Pearson kurtosis (Gaussian = 3),
+skewness, impulse, shape and clearance factors; Welch PSD (Hann, 50 % overlap, constant detrend
+per segment) with its settings, dominant frequencies with DC excluded, band RMS, velocity RMS
+over 10-1000 Hz by ω-division of the acceleration PSD, and the acceleration level in dB re
+1 µm/s² (ISO 1683).
+
+Everything is computed from a stream of chunks in two passes (pass 1: moments about a shift,
+extremes and the Welch average; pass 2: the two statistics of ``|xc|``), so a recording larger
+than memory gives the same numbers as an array in memory.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from shearer_doe.errors import InvalidParameterError
+from shearer_doe.signals.recording import STANDARD_GRAVITY_M_S2, Channel
+from shearer_doe.signals.spectral import (
+    Psd,
+    WelchAccumulator,
+    band_rms,
+    default_nperseg,
+    dominant_frequencies,
+    third_octave_bands,
+)
+
+__all__ = [
+    "ACCEL_UNITS_TO_M_S2",
+    "MetricSettings",
+    "channel_metrics",
+    "metrics_from_chunks",
+    "resultant_metrics",
+]
+
+ACCEL_UNITS_TO_M_S2 = {
+    "m/s^2": 1.0,
+    "m/s2": 1.0,
+    "m/s²": 1.0,
+    "m/s/s": 1.0,
+    "m s-2": 1.0,
+    "g": STANDARD_GRAVITY_M_S2,
+    "g0": STANDARD_GRAVITY_M_S2,
+    "mm/s^2": 1e-3,
+    "mm/s2": 1e-3,
+    "mm/s²": 1e-3,
+}
+LEVEL_REF_M_S2 = 1e-6
+CHUNK_SAMPLES = 1 << 20
+
+
+@dataclass(frozen=True, slots=True)
+class MetricSettings:
+    """Processing settings of :func:`channel_metrics`, recorded next to every result.
+
+    Attributes
+    ----------
+    nperseg : int or None
+        Welch segment length; default the power of two giving Δf <= 1 Hz (capped at the
+        signal length).
+    overlap : float, default 0.5
+    window : str, default "hann"
+    fmin_hz : float, default 1.0
+        Dominant frequencies are searched at or above this (DC is always excluded).
+    n_peaks : int, default 3
+    bands_hz : tuple of (low, high)
+        Extra bands for band RMS, Hz, ``[low, high)``.
+    velocity_band_hz : (float, float), default (10, 1000)
+        Band of the velocity RMS (ISO 10816 / 20816), clipped at the Nyquist frequency.
+    third_octaves : bool, default False
+        Add IEC 61260 base-10 one-third-octave band RMS values.
+    """
+
+    nperseg: int | None = None
+    overlap: float = 0.5
+    window: str = "hann"
+    fmin_hz: float = 1.0
+    n_peaks: int = 3
+    bands_hz: tuple[tuple[float, float], ...] = ()
+    velocity_band_hz: tuple[float, float] = (10.0, 1000.0)
+    third_octaves: bool = False
+
+    def __post_init__(self) -> None:
+        if self.nperseg is not None and (not isinstance(self.nperseg, int) or self.nperseg < 8):
+            raise InvalidParameterError(f"`nperseg` must be an integer >= 8; got {self.nperseg!r}.")
+        if not 0 <= self.overlap < 1:
+            raise InvalidParameterError(f"`overlap` must be in [0, 1); got {self.overlap!r}.")
+        for lo, hi in (*self.bands_hz, self.velocity_band_hz):
+            if not 0 <= lo < hi:
+                raise InvalidParameterError(f"bands must have 0 <= low < high; got {(lo, hi)}.")
+
+    def to_dict(self) -> dict:
+        """JSON-ready form."""
+        return {k: (list(map(list, v)) if k == "bands_hz" else v) for k, v in asdict(self).items()}
+
+
+@dataclass(slots=True)
+class _Moments:
+    shift: float | None = None
+    n: int = 0
+    s1: float = 0.0
+    s2: float = 0.0
+    s3: float = 0.0
+    s4: float = 0.0
+    s_raw2: float = 0.0
+    lo: float = math.inf
+    hi: float = -math.inf
+    abs_sum: float = 0.0
+    sqrt_sum: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+    def update(self, x: NDArray[np.float64]) -> None:
+        if self.shift is None:
+            self.shift = float(x.mean())
+        d = x - self.shift
+        d2 = d * d
+        self.n += x.size
+        self.s1 += float(d.sum())
+        self.s2 += float(d2.sum())
+        self.s3 += float(np.dot(d2, d))
+        self.s4 += float(np.dot(d2, d2))
+        self.s_raw2 += float(np.dot(x, x))
+        self.lo = min(self.lo, float(x.min()))
+        self.hi = max(self.hi, float(x.max()))
+
+    def central(self) -> tuple[float, float, float, float]:
+        n = self.n
+        d = self.s1 / n
+        m2 = self.s2 / n - d * d
+        m3 = self.s3 / n - 3 * d * self.s2 / n + 2 * d**3
+        m4 = self.s4 / n - 4 * d * self.s3 / n + 6 * d * d * self.s2 / n - 3 * d**4
+        return self.shift + d, max(m2, 0.0), m3, m4
+
+
+def _ratio(a: float, b: float) -> float | None:
+    return a / b if b > 0 else None
+
+
+def _check_finite(name: str, x: NDArray) -> None:
+    if not np.all(np.isfinite(x)):
+        raise InvalidParameterError(
+            f"channel {name!r}: holds NaN or inf samples; clean or cut the recording first."
+        )
+
+
+def metrics_from_chunks(
+    chunks: Callable[[], Iterable[NDArray]],
+    fs_hz: float,
+    *,
+    n_samples: int,
+    unit: str = "",
+    name: str = "x",
+    settings: MetricSettings | None = None,
+) -> dict:
+    """Every metric of one channel, from a re-iterable stream of chunks (two passes).
+
+    Parameters
+    ----------
+    chunks : callable
+        Returns a fresh iterator over the channel's samples in consecutive chunks.
+    fs_hz : float
+    n_samples : int
+    unit : str
+        Engineering unit; acceleration units enable the velocity RMS and the dB level.
+    name : str
+    settings : MetricSettings, optional
+
+    Returns
+    -------
+    dict
+        ``fs_hz``, ``n_samples``, ``duration_s``, ``mean``, ``rms_ac``, ``rms_raw``,
+        ``peak_ac``, ``peak_raw``, ``max``, ``min``, ``peak_to_peak``, ``crest_factor``,
+        ``kurtosis`` (Pearson), ``skewness``, ``impulse_factor``, ``shape_factor``,
+        ``clearance_factor``, ``dominant_hz``, ``dominant_hz_list``, ``band_rms`` (dict),
+        ``velocity_rms_m_s`` and ``level_db`` (acceleration channels), ``psd`` (settings),
+        ``unit``; optionally ``third_octave`` (list of bands).
+    """
+    s = settings or MetricSettings()
+    if n_samples < 8:
+        raise InvalidParameterError(f"channel {name!r}: {n_samples} samples are too few.")
+    nperseg = s.nperseg or default_nperseg(fs_hz, n_samples)
+    nperseg = min(nperseg, n_samples)
+    mom = _Moments()
+    welch = WelchAccumulator(fs_hz, nperseg, overlap=s.overlap, window=s.window)
+    for chunk in chunks():
+        x = np.asarray(chunk, dtype=np.float64)
+        _check_finite(name, x)
+        mom.update(x)
+        welch.update(x)
+    mean, m2, m3, m4 = mom.central()
+    for chunk in chunks():
+        xc = np.asarray(chunk, dtype=np.float64) - mean
+        a = np.abs(xc)
+        mom.abs_sum += float(a.sum())
+        mom.sqrt_sum += float(np.sqrt(a).sum())
+    return _assemble(mom, mean, m2, m3, m4, welch.result(), unit, s)
+
+
+def _assemble(
+    mom: _Moments,
+    mean: float,
+    m2: float,
+    m3: float,
+    m4: float,
+    psd: Psd,
+    unit: str,
+    s: MetricSettings,
+) -> dict:
+    n = mom.n
+    rms_ac = math.sqrt(m2)
+    peak_ac = max(mom.hi - mean, mean - mom.lo)
+    mean_abs, mean_sqrt = mom.abs_sum / n, mom.sqrt_sum / n
+    out = {
+        "fs_hz": psd.fs_hz,
+        "n_samples": n,
+        "duration_s": n / psd.fs_hz,
+        "unit": unit,
+        "mean": mean,
+        "rms_ac": rms_ac,
+        "rms_raw": math.sqrt(mom.s_raw2 / n),
+        "peak_ac": peak_ac,
+        "peak_raw": max(abs(mom.hi), abs(mom.lo)),
+        "max": mom.hi,
+        "min": mom.lo,
+        "peak_to_peak": mom.hi - mom.lo,
+        "crest_factor": _ratio(peak_ac, rms_ac),
+        "kurtosis": _ratio(m4, m2 * m2),
+        "skewness": _ratio(m3, m2**1.5),
+        "impulse_factor": _ratio(peak_ac, mean_abs),
+        "shape_factor": _ratio(rms_ac, mean_abs),
+        "clearance_factor": _ratio(peak_ac, mean_sqrt**2),
+    }
+    peaks = dominant_frequencies(psd, n=s.n_peaks, fmin_hz=s.fmin_hz)
+    out["dominant_hz"] = peaks[0] if peaks else None
+    out["dominant_hz_list"] = peaks
+    out["band_rms"] = {f"{lo:g}-{hi:g}": band_rms(psd, lo, hi) for lo, hi in s.bands_hz}
+    out.update(_acceleration_metrics(psd, rms_ac, unit, s))
+    if s.third_octaves:
+        out["third_octave"] = third_octave_bands(psd)
+    out["psd"] = psd.settings()
+    return out
+
+
+def _acceleration_metrics(psd: Psd, rms_ac: float, unit: str, s: MetricSettings) -> dict:
+    factor = ACCEL_UNITS_TO_M_S2.get(unit.strip().replace(" ", ""))
+    if factor is None:
+        return {"velocity_rms_m_s": None, "level_db": None}
+    lo, hi = s.velocity_band_hz
+    hi = min(hi, psd.fs_hz / 2)
+    f = psd.frequency_hz
+    with np.errstate(divide="ignore"):
+        weight = np.where(f > 0, 1.0 / (2 * np.pi * np.maximum(f, 1e-300)) ** 2, 0.0)
+    vel = band_rms(psd, lo, hi, weight=weight) * factor
+    level = 20 * math.log10(rms_ac * factor / LEVEL_REF_M_S2) if rms_ac > 0 else None
+    return {"velocity_rms_m_s": vel, "velocity_band_hz": [lo, hi], "level_db": level}
+
+
+def channel_metrics(channel: Channel, settings: MetricSettings | None = None) -> dict:
+    """Every metric of an in-memory channel (same code path as :func:`metrics_from_chunks`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(20000) / 2000.0
+    >>> ch = Channel("x", 3 * np.sin(2 * np.pi * 50 * t), 2000.0, unit="m/s^2")
+    >>> m = channel_metrics(ch)
+    >>> round(m["rms_ac"], 4), round(m["crest_factor"], 3), round(m["dominant_hz"], 1)
+    (2.1213, 1.414, 50.0)
+    """
+    x = channel.data
+
+    def chunks():
+        return (x[i : i + CHUNK_SAMPLES] for i in range(0, x.size, CHUNK_SAMPLES))
+
+    return metrics_from_chunks(
+        chunks,
+        channel.fs_hz,
+        n_samples=x.size,
+        unit=channel.unit,
+        name=channel.name,
+        settings=settings,
+    )
+
+
+def resultant_metrics(x: NDArray, y: NDArray, z: NDArray) -> dict:
+    """Triaxial resultant of one boot: RMS from the three ac RMS, and the sample-wise peak.
+
+    ``rms = sqrt(rms_x² + rms_y² + rms_z²)``; ``peak = max_n sqrt(xc² + yc² + zc²)``. The two
+    are not interchangeable (the peak of the resultant is not the resultant of the peaks).
+    """
+    arrays = [np.asarray(a, dtype=np.float64) for a in (x, y, z)]
+    if len({a.size for a in arrays}) != 1:
+        raise InvalidParameterError("the three axes of a boot must have the same length.")
+    centred = [a - a.mean() for a in arrays]
+    rms = math.sqrt(sum(float(np.mean(c * c)) for c in centred))
+    peak = float(np.sqrt(sum(c * c for c in centred)).max())
+    return {"rms_ac": rms, "peak_ac": peak}
