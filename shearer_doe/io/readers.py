@@ -140,10 +140,11 @@ def read_uff(path: Path, *, fs_hz: float | None = None) -> Recording:
     seen_dof: dict[tuple, int] = {}
     for k, s in enumerate(sets):
         kind = int(s.get("func_type", 0))
+        unit, unit_note = _fix_label(str(s.get("ordinate_axis_units_lab", "")).strip(), raw_text)
         if kind != 1:
             raise RecordingFormatError(
-                f"{path}: set {k} holds a {_UFF_KIND.get(kind, f'func_type {kind}')} "
-                "(a spectrum), not time data; export time histories instead."
+                f"{path}: set {k} holds a {_UFF_KIND.get(kind, f'func_type {kind}')} in "
+                f"{unit or 'unknown units'} (a spectrum), not time data; export time histories."
             )
         data = np.asarray(s["data"], dtype=np.float64)
         n_pts = int(s.get("num_pts", data.size))
@@ -154,7 +155,6 @@ def read_uff(path: Path, *, fs_hz: float | None = None) -> Recording:
         fs = _fs_or_fail(path, fs, f"set {k} has no abscissa increment")
         if note:
             quirks.append(f"set {k}: {note}")
-        unit, unit_note = _fix_label(str(s.get("ordinate_axis_units_lab", "")).strip(), raw_text)
         if unit_note and unit_note not in quirks:
             quirks.append(unit_note)
         dof = (s.get("rsp_node"), s.get("rsp_dir"))

@@ -239,7 +239,7 @@ def read_lvm(path: Path, *, fs_hz: float | None = None) -> Recording:
     Every data row in the file is read, whatever the ``Samples`` header says (real files append
     blocks under one header); the difference is reported as a quirk.
     """
-    text, enc = _decode(path)
+    text, _ = _decode(path)
     lines = text.splitlines()
     if not lines or not lines[0].startswith("LabVIEW Measurement"):
         raise RecordingFormatError(

@@ -191,6 +191,8 @@ def metrics_from_chunks(
     welch = WelchAccumulator(fs_hz, nperseg, overlap=s.overlap, window=s.window)
     for chunk in chunks():
         x = np.asarray(chunk, dtype=np.float64)
+        if x.size == 0:
+            continue
         _check_finite(name, x)
         mom.update(x)
         welch.update(x)
