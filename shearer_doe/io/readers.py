@@ -9,7 +9,9 @@ A file that cannot be read raises :class:`RecordingFormatError` naming the file 
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import logging
 import re
 from collections.abc import Callable
 from pathlib import Path
@@ -186,6 +188,24 @@ def read_uff(path: Path, *, fs_hz: float | None = None) -> Recording:
 # --- TDMS --------------------------------------------------------------------------------
 
 
+@contextlib.contextmanager
+def _captured_warnings(logger_name: str):
+    """Collect what a library logs at WARNING (npTDMS reports truncation only there)."""
+    messages: list[str] = []
+
+    class _Handler(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            messages.append(record.getMessage())
+
+    logger = logging.getLogger(logger_name)
+    handler = _Handler(level=logging.WARNING)
+    logger.addHandler(handler)
+    try:
+        yield messages
+    finally:
+        logger.removeHandler(handler)
+
+
 def read_tdms(path: Path, *, fs_hz: float | None = None) -> Recording:
     """NI TDMS (npTDMS): every channel with data; DAQmx raw scaling is applied by npTDMS.
 
@@ -193,10 +213,14 @@ def read_tdms(path: Path, *, fs_hz: float | None = None) -> Recording:
     """
     from nptdms import TdmsFile
 
-    try:
-        tdms = TdmsFile.read(str(path))
-    except Exception as exc:  # npTDMS raises ValueError/KeyError/struct.error on bad files
-        raise RecordingFormatError(f"{path}: not a readable TDMS file ({exc}).") from None
+    with _captured_warnings("nptdms") as warned:
+        try:
+            tdms = TdmsFile.read(str(path))
+        except Exception as exc:  # npTDMS raises ValueError/KeyError/struct.error on bad files
+            raise RecordingFormatError(f"{path}: not a readable TDMS file ({exc}).") from None
+    short = [w for w in warned if "less data than expected" in w or "Cropping data" in w]
+    if short:
+        raise RecordingFormatError(f"{path}: truncated TDMS file ({short[0]}).")
     groups = [g for g in tdms.groups() if any(len(c) for c in g.channels())]
     quirks: list[str] = []
     channels = []

@@ -146,7 +146,8 @@ def _uniform_time(path: Path, t: np.ndarray, quirks: list[str]) -> tuple[float, 
             "(dropout); cut the recording or fill the gap."
         )
     dev = float(np.max(np.abs(dt - step)) / step)
-    fs, note = snap_sampling_rate(1.0 / step)
+    mean_step = float((t[-1] - t[0]) / (t.size - 1))  # robust to jitter, unlike one diff
+    fs, note = snap_sampling_rate(1.0 / mean_step)
     if note:
         quirks.append(note)
     if dev <= 1e-3:

@@ -45,8 +45,7 @@ def test_sine_closed_forms():
     assert m["clearance_factor"] == pytest.approx(2 / msq**2, rel=5e-4)
     assert m["dominant_hz"] == pytest.approx(100.0, abs=0.05)
     # velocity of a 100 Hz sine: A/(2πf)/√2; level re 1 µm/s²
-    assert m["velocity_rms_m_s"] == pytest.approx(2 / (2 * math.pi * 100) / math.sqrt(2),
-                                                  rel=2e-3)
+    assert m["velocity_rms_m_s"] == pytest.approx(2 / (2 * math.pi * 100) / math.sqrt(2), rel=2e-3)
     assert m["level_db"] == pytest.approx(20 * math.log10(math.sqrt(2) / 1e-6), rel=1e-9)
 
 
@@ -94,8 +93,9 @@ def test_white_noise_level_and_gaussian_kurtosis():
 def test_welch_dof_matches_monte_carlo():
     rng = np.random.default_rng(0)
     n, k = 256, 9
-    est = np.array([signal.welch(rng.normal(size=n // 2 * (k + 1)), nperseg=n)[1][10:120]
-                    for _ in range(1500)])
+    est = np.array(
+        [signal.welch(rng.normal(size=n // 2 * (k + 1)), nperseg=n)[1][10:120] for _ in range(1500)]
+    )
     nu_mc = 2 / np.var(est / est.mean(axis=0))
     assert welch_dof(signal.get_window("hann", n), n // 2, k) == pytest.approx(nu_mc, rel=0.04)
     assert welch_dof(np.ones(n), n, k) == pytest.approx(2 * k)  # no overlap: 2K
@@ -114,8 +114,31 @@ def test_third_octave_bands_iec_nominal_and_energy():
     psd_acc.update(_sine(f_hz=1000.0, amp=1.0, n=4096 * 20))
     bands = third_octave_bands(psd_acc.result())
     nominal = [b["nominal_hz"] for b in bands]
-    iec = [10, 12.5, 16, 20, 25, 31.5, 40, 50, 63, 80, 100, 125, 160, 200, 250, 315, 400, 500,
-           630, 800, 1000, 1250, 1600]  # IEC 61260-1 nominal mid-band frequencies; fs/2 = 2048
+    iec = [
+        10,
+        12.5,
+        16,
+        20,
+        25,
+        31.5,
+        40,
+        50,
+        63,
+        80,
+        100,
+        125,
+        160,
+        200,
+        250,
+        315,
+        400,
+        500,
+        630,
+        800,
+        1000,
+        1250,
+        1600,
+    ]  # IEC 61260-1 nominal mid-band frequencies; fs/2 = 2048
     assert [f for f in nominal if f >= 10] == iec
     assert all(b["n_bins"] >= 1 for b in bands)
     b1k = next(b for b in bands if b["nominal_hz"] == 1000.0)
@@ -140,8 +163,17 @@ def test_chunked_equals_in_memory(cuts, seed):
     s = MetricSettings(nperseg=2048, bands_hz=((10.0, 200.0),))
     whole = metrics_from_chunks(lambda: [x], FS, n_samples=x.size, settings=s)
     chunked = metrics_from_chunks(lambda: iter(pieces), FS, n_samples=x.size, settings=s)
-    for key in ("mean", "rms_ac", "rms_raw", "peak_ac", "kurtosis", "skewness", "impulse_factor",
-                "clearance_factor", "dominant_hz"):
+    for key in (
+        "mean",
+        "rms_ac",
+        "rms_raw",
+        "peak_ac",
+        "kurtosis",
+        "skewness",
+        "impulse_factor",
+        "clearance_factor",
+        "dominant_hz",
+    ):
         assert chunked[key] == pytest.approx(whole[key], rel=1e-9, abs=1e-12), key
     assert chunked["band_rms"]["10-200"] == pytest.approx(whole["band_rms"]["10-200"], rel=1e-9)
     assert chunked["psd"]["n_segments"] == whole["psd"]["n_segments"]
