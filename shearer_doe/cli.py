@@ -14,7 +14,7 @@ from pathlib import Path
 
 from shearer_doe import __version__
 from shearer_doe.cli_analyze import add_analyze_command
-from shearer_doe.cli_signals import add_signal_commands
+from shearer_doe.cli_signals import add_lab_commands, add_signal_commands
 from shearer_doe.design.arrays import array_info, list_arrays
 from shearer_doe.errors import ShearerDoeError
 
@@ -90,6 +90,7 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_plan)
     add_analyze_command(sub)
     add_signal_commands(sub)
+    add_lab_commands(sub)
     return parser
 
 

@@ -7,7 +7,7 @@ import json
 
 from shearer_doe.errors import ConfigError
 
-__all__ = ["add_signal_commands"]
+__all__ = ["add_lab_commands", "add_signal_commands"]
 
 
 def _read(args: argparse.Namespace):
@@ -94,3 +94,77 @@ def add_signal_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--nperseg", type=int, help="Welch segment length (default: Δf <= 1 Hz)")
     p.add_argument("--json", metavar="OUT.json", help="write the metrics as JSON")
     p.set_defaults(func=_metrics)
+
+
+def _ingest(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from shearer_doe.ingest import ingest_experiment
+    from shearer_doe.io.tables import write_csv, write_plan
+
+    result = ingest_experiment(args.experiment)
+    out = Path(args.output)
+    write_csv(result.wide, out / "responses.csv")
+    write_csv(result.long, out / "responses_long.csv")
+    write_csv(result.bad_runs, out / "bad_runs.csv")
+    write_plan(result.plan, out)
+    notes = {str(k): v for k, v in result.notes.items()}
+    from shearer_doe.report import write_json
+
+    write_json(
+        {"notes": notes, "bad_runs": result.bad_runs.to_dict(orient="records")},
+        out / "ingest_notes.json",
+    )
+    good = result.wide["run"].nunique() if not result.wide.empty else 0
+    print(
+        f"{good} run(s) ingested, {len(result.bad_runs)} left out; "
+        f"{result.wide.shape[1] - 1 - len(result.plan.spec.factors)} response columns"
+    )
+    for _, row in result.bad_runs.iterrows():
+        print(f"bad run {row['run']} ({row['file']}): {row['reason']}")
+    print(f"wrote {out / 'responses.csv'}, {out / 'responses_long.csv'}, {out / 'bad_runs.csv'}")
+    print(
+        f"next: shearer-doe analyze --plan {out / 'plan.csv'} --responses "
+        f"{out / 'responses.csv'} -o {out / 'analysis'}"
+    )
+    return 0
+
+
+def _example(args: argparse.Namespace) -> int:
+    from shearer_doe.synthetic import write_example_dataset
+
+    path = write_example_dataset(
+        args.experiment, args.output, fmt=args.format, fs_hz=args.fs_hz, duration_s=args.duration_s
+    )
+    print(
+        f"wrote {path} and its recordings in {path.parent / 'lab'} ({args.format}, volts, "
+        f"sensitivity 100 mV/g; synthetic stand-in signals, not the walking-unit model)"
+    )
+    print(f"next: shearer-doe ingest {path} -o {path.parent / 'ingest'}")
+    return 0
+
+
+def add_lab_commands(sub: argparse._SubParsersAction) -> None:
+    """Register ``ingest`` and ``example-dataset``."""
+    p = sub.add_parser(
+        "ingest",
+        help="lab recordings of every run -> response tables",
+        description="Read every run's recording through the [lab] channel map, "
+        "check and preprocess it, and write responses.csv (wide), "
+        "responses_long.csv (tidy) and bad_runs.csv.",
+    )
+    p.add_argument("experiment", help="experiment.toml with a [lab] table")
+    p.add_argument("-o", "--output", metavar="OUTDIR", required=True)
+    p.set_defaults(func=_ingest)
+    p = sub.add_parser(
+        "example-dataset",
+        help="write a small lab-format example dataset",
+        description="Write volts recordings (TDMS, UFF or CSV) of every plan run "
+        "plus an experiment.toml mapping them, for trying ingest.",
+    )
+    p.add_argument("experiment")
+    p.add_argument("-o", "--output", metavar="OUTDIR", required=True)
+    p.add_argument("--format", choices=("tdms", "uff", "csv"), default="tdms")
+    p.add_argument("--fs-hz", type=float, default=2000.0)
+    p.add_argument("--duration-s", type=float, default=6.0)
+    p.set_defaults(func=_example)
