@@ -91,7 +91,7 @@ def _prepare(chans: list[Channel], ds: DatasetSpec) -> tuple[list[Channel], list
     power = sum((c.data - c.data.mean()) ** 2 for c in done)
     t0, t1 = steady_window(power, done[0].fs_hz, ds.processing)
     fs = done[0].fs_hz
-    cut = [c.replace(data=c.data[int(round(t0 * fs)) : int(round(t1 * fs))]) for c in done]
+    cut = [c.replace(data=c.data[round(t0 * fs) : round(t1 * fs)]) for c in done]
     return cut, notes, (t0 + ds.processing.discard_s, t1 + ds.processing.discard_s)
 
 

@@ -15,7 +15,9 @@ mV/g, with a DC bias and ADC noise, in TDMS, UFF 58 or CSV, together with an
 
 from __future__ import annotations
 
+import gc
 import re
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -52,7 +54,7 @@ def boot_signals(
     overrides: dict, *, fs_hz: float, duration_s: float, rng: np.random.Generator
 ) -> dict[str, np.ndarray]:
     """Twelve synthetic acceleration channels (m/s²) named ``<boot>_<axis>`` for one run."""
-    n = int(round(fs_hz * duration_s))
+    n = round(fs_hz * duration_s)
     t = np.arange(n) / fs_hz
     speed = overrides.get("operation.haulage_speed_m_min", 4.0)
     powder = overrides.get("three_body.powder_fraction", 0.0)
@@ -130,9 +132,12 @@ def _write_uff(path: Path, chans: dict[str, np.ndarray], fs_hz: float) -> None:
                 z_axis_axis_units_lab="",
             )
         )
-    with atomic_path(path) as tmp:
+    with atomic_path(path) as tmp, warnings.catch_warnings():
+        # pyuff 2.5 leaves its append handle to the garbage collector: close it here
+        warnings.simplefilter("ignore", ResourceWarning)
         tmp.unlink()
         pyuff.UFF(str(tmp)).write_sets(sets, mode="add")
+        gc.collect()
 
 
 def _write_csv(path: Path, chans: dict[str, np.ndarray], fs_hz: float) -> None:

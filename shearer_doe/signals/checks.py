@@ -156,7 +156,7 @@ def check_channel(
 
 def preprocess(x: NDArray, fs_hz: float, spec: ProcessingSpec) -> tuple[NDArray, float]:
     """Discard the start, filter (zero phase) and resample; return the signal and its rate."""
-    x = np.asarray(x, dtype=np.float64)[int(round(spec.discard_s * fs_hz)) :]
+    x = np.asarray(x, dtype=np.float64)[round(spec.discard_s * fs_hz) :]
     nyq = fs_hz / 2
     if spec.highpass_hz or spec.lowpass_hz:
         lo, hi = spec.highpass_hz, spec.lowpass_hz

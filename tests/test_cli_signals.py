@@ -1,0 +1,90 @@
+"""`shearer-doe inspect` and `shearer-doe metrics` on real files; bad input exits 2."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from shearer_doe.cli import main
+
+DATA = Path("/work/shared/data")
+needs_data = pytest.mark.skipif(not DATA.is_dir(), reason="shared/data not present")
+
+
+@needs_data
+def test_inspect_lists_channels_and_quirks(capsys):
+    assert main(["inspect", str(DATA / "labview_lvm" / "long_single_header_multi_ch.lvm")]) == 0
+    out = capsys.readouterr().out
+    assert "16384" in out and "1024" in out and "quirk: header says Samples 8192" in out
+
+
+@needs_data
+def test_metrics_json_shape_and_values(tmp_path, capsys):
+    js = tmp_path / "m.json"
+    path = DATA / "cwru" / "12k_Drive_End_B007_0_118.mat"
+    assert (
+        main(
+            [
+                "metrics",
+                str(path),
+                "--fs-hz",
+                "12000",
+                "--channels",
+                "X118_DE_time",
+                "--nperseg",
+                "4096",
+                "--json",
+                str(js),
+            ]
+        )
+        == 0
+    )
+    doc = json.loads(js.read_text())
+    ch = doc["channels"]["X118_DE_time"]
+    for key in (
+        "fs_hz",
+        "n_samples",
+        "mean",
+        "rms_ac",
+        "rms_raw",
+        "peak_ac",
+        "peak_to_peak",
+        "crest_factor",
+        "kurtosis",
+        "skewness",
+        "dominant_hz",
+    ):
+        assert key in ch
+    from scipy.io import loadmat
+
+    x = loadmat(str(path))["X118_DE_time"].ravel()
+    assert ch["n_samples"] == x.size and ch["fs_hz"] == 12000
+    assert ch["rms_ac"] == pytest.approx(np.std(x), rel=1e-10)
+    assert ch["kurtosis"] == pytest.approx(stats.kurtosis(x, fisher=False), rel=1e-8)
+    assert ch["peak_to_peak"] == pytest.approx(np.ptp(x))
+    assert doc["settings"]["nperseg"] == 4096 and doc["settings"]["kurtosis"] == "pearson"
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["metrics", "{d}/none.uff"], "no such file"),
+        (["metrics", "{d}/x.abc"], "unknown extension"),
+        (["metrics", "{d}/e.uff"], "empty"),
+        (["metrics", "{d}/n.csv"], "never guessed"),
+        (["metrics", "{d}/n.csv", "--fs-hz", "-3"], "positive"),
+        (["metrics", "{d}/n.csv", "--fs-hz", "100", "--channels", "zz"], "no channel 'zz'"),
+        (["metrics", "{d}/n.csv", "--fs-hz", "100", "--nperseg", "3"], "nperseg"),
+        (["inspect", "{d}/bad.tdms"], "TDMS"),
+    ],
+)
+def test_bad_input_exits_2_one_line(tmp_path, capsys, args, needle):
+    (tmp_path / "x.abc").write_text("1")
+    (tmp_path / "e.uff").write_bytes(b"")
+    (tmp_path / "n.csv").write_text("a,b\n" + "\n".join(f"{k},{k * 2}" for k in range(64)))
+    (tmp_path / "bad.tdms").write_bytes(b"TDSm" + bytes(100))
+    assert main([a.format(d=tmp_path) for a in args]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1 and "Traceback" not in err, err

@@ -1,0 +1,147 @@
+"""Lab ingest end to end on example datasets in TDMS, UFF and CSV, and its failure modes."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from nptdms import TdmsFile
+
+from shearer_doe.cli import main
+from shearer_doe.ingest import ingest_experiment
+from shearer_doe.signals.recording import STANDARD_GRAVITY_M_S2
+from shearer_doe.synthetic import SENSITIVITY_MV_PER_G, write_example_dataset
+
+ROOT = Path(__file__).resolve().parents[1]
+THESIS = ROOT / "experiments" / "thesis-l16" / "experiment.toml"
+
+
+@pytest.fixture(scope="module")
+def tdms_dataset(tmp_path_factory):
+    out = tmp_path_factory.mktemp("tdms")
+    return write_example_dataset(THESIS, out, fmt="tdms", duration_s=3.0)
+
+
+@pytest.mark.parametrize("fmt", ["tdms", "uff", "csv"])
+def test_every_format_ingests_all_runs(tmp_path, fmt):
+    exp = write_example_dataset(THESIS, tmp_path, fmt=fmt, duration_s=2.5)
+    r = ingest_experiment(exp)
+    assert r.bad_runs.empty
+    assert sorted(r.wide["run"]) == list(range(1, 17))
+    for col in (
+        "condition",
+        "speed",
+        "rms_front_guide_y",
+        "peak_rear_flat_x",
+        "rms_front_guide_resultant",
+        "kurtosis_rear_guide_z",
+    ):
+        assert col in r.wide.columns
+    assert set(r.long["boot"]) == {"front_guide", "rear_guide", "front_flat", "rear_flat"}
+    assert r.long["sha256"].str.len().eq(64).all()
+    assert json.loads(r.long["settings"].iloc[0])["processing"]["window"] == "running-rms"
+
+
+def test_volts_are_scaled_once_through_the_sensitivity(tdms_dataset):
+    """RMS of the ingested channel equals the file's volts -> m/s² by hand (a = 1000 V/S g0)."""
+    spec_dir = tdms_dataset.parent
+    r = ingest_experiment(tdms_dataset)
+    row = r.long[
+        (r.long.run == 3)
+        & (r.long.boot == "front_guide")
+        & (r.long.axis == "y")
+        & (r.long.metric == "rms_ac")
+    ]
+    v = TdmsFile.read(str(spec_dir / "lab" / "run03.tdms"))["Dev1"]["FrontGuideY"][:]
+    a = 1000 * v / SENSITIVITY_MV_PER_G * STANDARD_GRAVITY_M_S2
+    t0, t1 = row["t0_s"].item(), row["t1_s"].item()
+    seg = a[int(round(t0 * 2000)) : int(round(t1 * 2000))]
+    # the ingest high-passes at 2 Hz; the synthetic signal has no content below, so the RMS of
+    # the mean-removed raw segment agrees to well within a percent
+    assert row["value"].item() == pytest.approx(np.std(seg), rel=0.02)
+
+
+def test_bad_runs_are_reported_and_the_rest_go_on(tmp_path):
+    exp = write_example_dataset(THESIS, tmp_path, fmt="tdms", duration_s=2.5)
+    lab = tmp_path / "lab"
+    (lab / "run05.tdms").write_bytes(b"garbage" * 100)
+    (lab / "run07.tdms").unlink()
+    r = ingest_experiment(exp)
+    assert sorted(r.bad_runs["run"]) == [5, 7]
+    reasons = dict(zip(r.bad_runs["run"], r.bad_runs["reason"], strict=True))
+    assert "TDMS" in reasons[5] and "no such file" in reasons[7]
+    assert len(r.wide) == 14
+
+
+def _edit(exp: Path, old: str, new: str) -> Path:
+    exp.write_text(exp.read_text().replace(old, new, 1))
+    return exp
+
+
+def test_double_scaling_is_refused_per_run(tmp_path):
+    exp = write_example_dataset(THESIS, tmp_path, fmt="csv", duration_s=2.5)
+    text = exp.read_text()
+    exp.write_text(text.replace("# unit: V", "# unit: g"))
+    for f in (tmp_path / "lab").glob("*.csv"):
+        f.write_text(f.read_text().replace("# unit: V", "# unit: g"))
+    r = ingest_experiment(exp)
+    assert len(r.bad_runs) == 16
+    assert "scale it twice" in r.bad_runs["reason"].iloc[0]
+
+
+def test_config_errors_exit_2_and_write_nothing(tmp_path, capsys):
+    exp = write_example_dataset(THESIS, tmp_path / "d", fmt="tdms", duration_s=2.5)
+    cases = [
+        ('boot = "front_guide"', 'boot = "front_boot"', "lab.channels[0].boot"),
+        ('axis = "+x"', 'axis = "w"', "lab.channels[0].axis"),
+        ("sensitivity_mv_per_g = 100.0", 'sensitivity_mv_per_g = 100.0\nunit = "g"', "scale twice"),
+        ('folder = "lab"', 'folder = "lab"\ncolour = 1', "lab.colour"),
+        ('window = "running-rms"', 'window = "sometimes"', "lab.processing"),
+    ]
+    original = exp.read_text()
+    for old, new, needle in cases:
+        exp.write_text(original.replace(old, new, 1))
+        out = tmp_path / "out"
+        assert main(["ingest", str(exp), "-o", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert needle in err and err.count("\n") == 1, err
+        assert not out.exists()
+
+
+def test_paths_stay_inside_the_dataset_folder(tmp_path):
+    exp = write_example_dataset(THESIS, tmp_path / "d", fmt="tdms", duration_s=2.5)
+    _edit(exp, 'pattern = "run{run:02d}.tdms"', 'pattern = "../../run{run:02d}.tdms"')
+    r = ingest_experiment(exp)
+    assert len(r.bad_runs) == 16 and "outside the dataset folder" in r.bad_runs["reason"][0]
+
+
+def test_cli_ingest_then_analyze(tmp_path, capsys):
+    exp = write_example_dataset(THESIS, tmp_path / "d", fmt="tdms", duration_s=3.0)
+    out = tmp_path / "ing"
+    assert main(["ingest", str(exp), "-o", str(out)]) == 0
+    for name in ("responses.csv", "responses_long.csv", "bad_runs.csv", "plan.csv"):
+        assert (out / name).is_file()
+    wide = pd.read_csv(out / "responses.csv")
+    assert len(wide) == 16
+    js = tmp_path / "a.json"
+    assert (
+        main(
+            [
+                "analyze",
+                "--plan",
+                str(out / "plan.csv"),
+                "--responses",
+                str(out / "responses.csv"),
+                "--response",
+                "rms_front_guide_y,rms_rear_flat_y",
+                "--json",
+                str(js),
+            ]
+        )
+        == 0
+    )
+    doc = json.loads(js.read_text())["responses"]
+    # the synthetic stand-in makes haulage speed the strongest driver of every boot
+    assert doc["rms_rear_flat_y"]["range"]["speed"]["rank"] == 1
+    assert doc["rms_rear_flat_y"]["range"]["speed"]["best_level"] == 2
