@@ -38,19 +38,50 @@ def _metrics(args: argparse.Namespace) -> int:
         settings = MetricSettings(nperseg=args.nperseg)
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
-    rec = _read(args)
+    from pathlib import Path
+
+    from shearer_doe.io.readers import STREAMABLE, file_sha256, stream_hdf5
+    from shearer_doe.signals.metrics import metrics_from_chunks
+
     results = {}
-    for c in rec.channels:
-        try:
-            results[c.name] = channel_metrics(c, settings)
-        except ValueError as exc:
-            raise ConfigError(f"{rec.source}: {exc}") from None
+    if Path(args.file).suffix.lower() in STREAMABLE:  # bounded memory, same numbers
+        streams = stream_hdf5(args.file, fs_hz=args.fs_hz)
+        wanted = [c.strip() for c in (args.channels or "").split(",") if c.strip()]
+        missing = sorted(set(wanted) - {s["name"] for s in streams})
+        if missing:
+            raise ConfigError(
+                f"{args.file}: no channel {missing[0]!r}; the channels are "
+                f"{[s['name'] for s in streams]}."
+            )
+        for st in streams:
+            if wanted and st["name"] not in wanted:
+                continue
+            try:
+                results[st["name"]] = metrics_from_chunks(
+                    st["chunks"],
+                    st["fs_hz"],
+                    n_samples=st["n_samples"],
+                    unit=st["unit"],
+                    name=st["name"],
+                    settings=settings,
+                )
+            except ValueError as exc:
+                raise ConfigError(f"{args.file}: {exc}") from None
+        source, digest, quirks = str(args.file), file_sha256(Path(args.file)), ()
+    else:
+        rec = _read(args)
+        for c in rec.channels:
+            try:
+                results[c.name] = channel_metrics(c, settings)
+            except ValueError as exc:
+                raise ConfigError(f"{rec.source}: {exc}") from None
+        source, digest, quirks = rec.source, rec.sha256, rec.quirks
     keys = ("rms_ac", "rms_raw", "peak_ac", "crest_factor", "kurtosis", "dominant_hz")
     print(f"{'channel':<28}" + "".join(f"{k:>14}" for k in keys) + "  unit")
     for name, m in results.items():
         cells = "".join(f"{m[k]:>14.6g}" if m[k] is not None else f"{'':>14}" for k in keys)
         print(f"{name:<28}{cells}  {m['unit']}")
-    for q in rec.quirks:
+    for q in quirks:
         print(f"quirk: {q}")
     if args.json:
         doc = {
@@ -61,9 +92,9 @@ def _metrics(args: argparse.Namespace) -> int:
                 "kurtosis": "pearson",
                 "detrend_per_segment": "constant",
             },
-            "source": rec.source,
-            "sha256": rec.sha256,
-            "quirks": list(rec.quirks),
+            "source": source,
+            "sha256": digest,
+            "quirks": list(quirks),
         }
         with atomic_path(args.json) as tmp:
             tmp.write_text(json.dumps(doc, indent=2), encoding="utf-8")

@@ -1,6 +1,7 @@
 """`shearer-doe inspect` and `shearer-doe metrics` on real files; bad input exits 2."""
 
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -9,7 +10,11 @@ from scipy import stats
 
 from shearer_doe.cli import main
 
-DATA = Path("/work/shared/data")
+DATA = Path(
+    os.environ.get(
+        "SHEARER_DOE_SHARED_DATA", Path(__file__).resolve().parents[2] / "shared" / "data"
+    )
+)
 needs_data = pytest.mark.skipif(not DATA.is_dir(), reason="shared/data not present")
 
 
@@ -88,3 +93,33 @@ def test_bad_input_exits_2_one_line(tmp_path, capsys, args, needle):
     assert main([a.format(d=tmp_path) for a in args]) == 2
     err = capsys.readouterr().err
     assert needle in err and err.count("\n") == 1 and "Traceback" not in err, err
+
+
+def test_hdf5_metrics_stream_gives_the_in_memory_numbers(tmp_path):
+    import h5py
+
+    from shearer_doe.signals import Channel, MetricSettings, channel_metrics
+
+    x = np.random.default_rng(5).normal(1.0, 0.3, 3_000_000).astype(np.float32)
+    path = tmp_path / "big.h5"
+    with h5py.File(path, "w") as f:
+        d = f.create_group("channels").create_dataset("front_guide_y", data=x, chunks=(65536,))
+        d.attrs["fs_hz"] = 10_000.0
+        d.attrs["unit"] = "m/s^2"
+    js = tmp_path / "m.json"
+    assert main(["metrics", str(path), "--nperseg", "8192", "--json", str(js)]) == 0
+    streamed = json.loads(js.read_text())["channels"]["front_guide_y"]
+    mem = channel_metrics(
+        Channel("y", x.astype(np.float64), 10_000.0, unit="m/s^2"), MetricSettings(nperseg=8192)
+    )
+    for key in (
+        "mean",
+        "rms_ac",
+        "peak_ac",
+        "kurtosis",
+        "skewness",
+        "velocity_rms_m_s",
+        "impulse_factor",
+        "clearance_factor",
+    ):
+        assert streamed[key] == pytest.approx(mem[key], rel=1e-9), key

@@ -56,7 +56,7 @@ def test_volts_are_scaled_once_through_the_sensitivity(tdms_dataset):
     v = TdmsFile.read(str(spec_dir / "lab" / "run03.tdms"))["Dev1"]["FrontGuideY"][:]
     a = 1000 * v / SENSITIVITY_MV_PER_G * STANDARD_GRAVITY_M_S2
     t0, t1 = row["t0_s"].item(), row["t1_s"].item()
-    seg = a[int(round(t0 * 2000)) : int(round(t1 * 2000))]
+    seg = a[round(t0 * 2000) : round(t1 * 2000)]
     # the ingest high-passes at 2 Hz; the synthetic signal has no content below, so the RMS of
     # the mean-removed raw segment agrees to well within a percent
     assert row["value"].item() == pytest.approx(np.std(seg), rel=0.02)

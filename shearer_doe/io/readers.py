@@ -197,13 +197,26 @@ def _captured_warnings(logger_name: str):
         def emit(self, record: logging.LogRecord) -> None:
             messages.append(record.getMessage())
 
+    # npTDMS gives every module logger its own stderr handler: silence those while capturing
+    children = [
+        logging.getLogger(n)
+        for n in list(logging.root.manager.loggerDict)
+        if n == logger_name or n.startswith(logger_name + ".")
+    ]
+    saved = [(lg, lg.handlers[:], lg.propagate) for lg in children]
+    for lg in children:
+        lg.handlers = []
+        lg.propagate = True
     logger = logging.getLogger(logger_name)
     handler = _Handler(level=logging.WARNING)
     logger.addHandler(handler)
+    logger.propagate = False
     try:
         yield messages
     finally:
         logger.removeHandler(handler)
+        for lg, handlers, propagate in saved:
+            lg.handlers, lg.propagate = handlers, propagate
 
 
 def read_tdms(path: Path, *, fs_hz: float | None = None) -> Recording:
@@ -435,3 +448,70 @@ def read_recording(path: str | Path, *, fs_hz: float | None = None, **options) -
     digest = file_sha256(path)
     chans = tuple(c.replace(source=str(path), sha256=digest) for c in rec.channels)
     return Recording(chans, str(path), digest, rec.format, rec.quirks)
+
+
+STREAMABLE = (".h5", ".hdf5")
+
+
+def stream_hdf5(
+    path: str | Path, *, fs_hz: float | None = None, chunk_samples: int = 1 << 20
+) -> list[dict]:
+    """Channels of an HDF5 recording as re-iterable chunk streams (memory stays bounded).
+
+    Returns
+    -------
+    list of dict
+        ``name``, ``fs_hz``, ``unit``, ``n_samples`` and ``chunks`` (a callable returning a
+        fresh iterator over float64 chunks of ``chunk_samples``), for
+        :func:`shearer_doe.signals.metrics.metrics_from_chunks`.
+    """
+    import h5py
+
+    path = Path(path)
+    if not path.is_file() or path.stat().st_size == 0:
+        raise RecordingFormatError(f"{path}: {'empty file' if path.is_file() else 'no such file'}.")
+    out: list[dict] = []
+    try:
+        f = h5py.File(path, "r")
+    except OSError as exc:
+        raise RecordingFormatError(f"{path}: not a readable HDF5 file ({exc}).") from None
+    with f:
+        root_fs = f.attrs.get("fs_hz", fs_hz)
+        base = f["channels"] if "channels" in f else f
+        prefix = base.name.rstrip("/") + "/"
+
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset) and obj.ndim == 1 and obj.dtype.kind in "fiu":
+                fs = obj.attrs.get("fs_hz", root_fs)
+                fs = _fs_or_fail(
+                    path,
+                    None if fs is None else float(fs),
+                    f"dataset {name!r} has no fs_hz attribute",
+                )
+                unit = obj.attrs.get("unit", "")
+                out.append(
+                    {
+                        "name": name,
+                        "fs_hz": fs,
+                        "n_samples": int(obj.shape[0]),
+                        "unit": unit.decode() if isinstance(unit, bytes) else str(unit),
+                        "chunks": _h5_chunks(path, prefix + name, int(obj.shape[0]), chunk_samples),
+                    }
+                )
+
+        base.visititems(visit)
+    if not out:
+        raise RecordingFormatError(f"{path}: no 1-D numeric datasets (channels) found.")
+    return out
+
+
+def _h5_chunks(path: Path, key: str, n: int, size: int):
+    def chunks():
+        import h5py
+
+        with h5py.File(path, "r") as f:
+            ds = f[key]
+            for start in range(0, n, size):
+                yield ds[start : start + size].astype(np.float64)
+
+    return chunks

@@ -4,6 +4,7 @@ library output, or quoted from shared/docs/signal.md (scipy runs documented ther
 
 import importlib.util
 import math
+import os
 import shutil
 from pathlib import Path
 
@@ -19,9 +20,11 @@ from shearer_doe.errors import RecordingFormatError
 from shearer_doe.io.readers import read_recording
 from shearer_doe.signals import MetricSettings, WelchAccumulator, channel_metrics
 
-DATA = Path(__file__).resolve().parents[3] / "shared" / "data"
-if not DATA.is_dir():
-    DATA = Path("/work/shared/data")
+DATA = Path(
+    os.environ.get(
+        "SHEARER_DOE_SHARED_DATA", Path(__file__).resolve().parents[3] / "shared" / "data"
+    )
+)
 needs_data = pytest.mark.skipif(not DATA.is_dir(), reason="shared/data not present")
 MPSTD = DATA / "pyuff" / "MPSTD#Set001_2024_10_08_10_27_07.uff"
 
