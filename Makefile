@@ -12,8 +12,18 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
+DEMO := reports/thesis-l16
+DEMO_RESPONSES := $(shell printf 'rms_%s,' front_guide_x front_guide_y front_guide_z \
+	rear_guide_x rear_guide_y rear_guide_z front_flat_x front_flat_y front_flat_z \
+	rear_flat_x rear_flat_y rear_flat_z | sed 's/,$$//')
+
 demo: $(STAMP)
-	$(BIN)/shearer-doe plan experiments/thesis-l16/experiment.toml -o reports/thesis-l16
+	$(BIN)/shearer-doe plan experiments/thesis-l16/experiment.toml -o $(DEMO)
+	$(BIN)/shearer-doe example-dataset experiments/thesis-l16/experiment.toml -o $(DEMO)/lab-example
+	$(BIN)/shearer-doe ingest $(DEMO)/lab-example/experiment.toml -o $(DEMO)/ingest
+	$(BIN)/shearer-doe analyze --plan $(DEMO)/ingest/plan.csv --responses $(DEMO)/ingest/responses.csv \
+	    --response $(DEMO_RESPONSES) --pool ms-below-error -o $(DEMO)/analysis
+	@echo "open $(DEMO)/analysis/index.html"
 
 test: $(STAMP)
 	$(BIN)/python -m ruff check shearer_doe tests benchmarks

@@ -214,9 +214,9 @@ def numeric_columns(table: pd.DataFrame, columns: list[str], path: str | Path) -
     """
     missing = [c for c in columns if c not in table.columns]
     if missing:
-        raise ConfigError(
-            f"{path}: column(s) {missing} not found; the table has {list(table.columns)}."
-        )
+        cols = [str(c) for c in table.columns]
+        shown = ", ".join(cols[:12]) + (f", ... ({len(cols)} columns)" if len(cols) > 12 else "")
+        raise ConfigError(f"{path}: column(s) {missing} not found; the table has {shown}.")
     out = {}
     for c in columns:
         values = pd.to_numeric(table[c], errors="coerce")
