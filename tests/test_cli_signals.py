@@ -10,11 +10,13 @@ from scipy import stats
 
 from shearer_doe.cli import main
 
-DATA = Path(
-    os.environ.get(
-        "SHEARER_DOE_SHARED_DATA", Path(__file__).resolve().parents[2] / "shared" / "data"
-    )
-)
+# the real files live next to the repository (../shared/data); CI may clone elsewhere
+_CANDIDATES = [
+    os.environ.get("SHEARER_DOE_SHARED_DATA", ""),
+    Path(__file__).resolve().parents[2] / "shared" / "data",
+    "/work/shared/data",
+]
+DATA = next((Path(c) for c in _CANDIDATES if c and Path(c).is_dir()), Path("shared/data"))
 needs_data = pytest.mark.skipif(not DATA.is_dir(), reason="shared/data not present")
 
 

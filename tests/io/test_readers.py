@@ -20,11 +20,13 @@ from shearer_doe.errors import RecordingFormatError
 from shearer_doe.io.readers import read_recording
 from shearer_doe.signals import MetricSettings, WelchAccumulator, channel_metrics
 
-DATA = Path(
-    os.environ.get(
-        "SHEARER_DOE_SHARED_DATA", Path(__file__).resolve().parents[3] / "shared" / "data"
-    )
-)
+# the real files live next to the repository (../shared/data); CI may clone elsewhere
+_CANDIDATES = [
+    os.environ.get("SHEARER_DOE_SHARED_DATA", ""),
+    Path(__file__).resolve().parents[3] / "shared" / "data",
+    "/work/shared/data",
+]
+DATA = next((Path(c) for c in _CANDIDATES if c and Path(c).is_dir()), Path("shared/data"))
 needs_data = pytest.mark.skipif(not DATA.is_dir(), reason="shared/data not present")
 MPSTD = DATA / "pyuff" / "MPSTD#Set001_2024_10_08_10_27_07.uff"
 
