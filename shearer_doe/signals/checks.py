@@ -49,6 +49,9 @@ class ProcessingSpec:
     filter_order : int
     resample_hz : float or None
         Polyphase resampling (anti-aliased) to this rate.
+    detrend : {"none", "linear"}
+        ``"linear"`` removes a least-squares line (slow thermal drift of DC/MEMS channels)
+        before filtering; the mean is always removed by the metrics themselves.
     """
 
     discard_s: float = 0.0
@@ -62,8 +65,13 @@ class ProcessingSpec:
     lowpass_hz: float | None = None
     filter_order: int = 4
     resample_hz: float | None = None
+    detrend: str = "none"
 
     def __post_init__(self) -> None:
+        if self.detrend not in ("none", "linear"):
+            raise InvalidParameterError(
+                f"`detrend` must be 'none' or 'linear'; got {self.detrend!r}."
+            )
         if self.window not in ("running-rms", "fixed", "all"):
             raise InvalidParameterError(
                 f"`window` must be 'running-rms', 'fixed' or 'all'; got {self.window!r}."
@@ -157,6 +165,8 @@ def check_channel(
 def preprocess(x: NDArray, fs_hz: float, spec: ProcessingSpec) -> tuple[NDArray, float]:
     """Discard the start, filter (zero phase) and resample; return the signal and its rate."""
     x = np.asarray(x, dtype=np.float64)[round(spec.discard_s * fs_hz) :]
+    if spec.detrend == "linear":
+        x = signal.detrend(x, type="linear")
     nyq = fs_hz / 2
     if spec.highpass_hz or spec.lowpass_hz:
         lo, hi = spec.highpass_hz, spec.lowpass_hz
