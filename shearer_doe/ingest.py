@@ -132,6 +132,18 @@ def ingest_run(run: int, ds: DatasetSpec) -> tuple[list[dict], list[str]]:
                     "settings": settings,
                 }
             )
+        for key, value in _band_metrics(m).items():
+            rows.append(
+                {
+                    **base,
+                    "boot": boot,
+                    "axis": axis,
+                    "metric": key,
+                    "value": value,
+                    "unit": "m/s^2",
+                    "settings": settings,
+                }
+            )
     by_name = {c.name: c for c in cut}
     for boot in BOOTS:
         axes = [by_name.get(f"{boot}_{a}") for a in "xyz"]
@@ -150,6 +162,15 @@ def ingest_run(run: int, ds: DatasetSpec) -> tuple[list[dict], list[str]]:
                     }
                 )
     return rows, notes
+
+
+def _band_metrics(m: dict) -> dict[str, float]:
+    """Band RMS values as metrics: ``band_10-200hz`` for user bands, ``oct3_1000hz`` for the
+    IEC one-third-octave bands (when ``lab.metrics.third_octaves`` is on)."""
+    out = {f"band_{k}hz": v for k, v in m.get("band_rms", {}).items()}
+    for band in m.get("third_octave", []):
+        out[f"oct3_{band['nominal_hz']:g}hz"] = band["rms"]
+    return out
 
 
 def _wide(long: pd.DataFrame, plan: Plan) -> pd.DataFrame:

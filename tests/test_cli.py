@@ -99,7 +99,8 @@ def test_missing_file_exits_2(tmp_path, capsys):
 
 def test_console_script_help_and_error_without_traceback(tmp_path):
     exe = Path(sys.executable).with_name("shearer-doe")
-    for cmd in (["--help"], ["plan", "--help"], ["arrays", "--help"]):
+    commands = ["plan", "arrays", "analyze", "inspect", "metrics", "ingest", "example-dataset"]
+    for cmd in (["--help"], *[[c, "--help"] for c in commands]):
         done = subprocess.run([exe, *cmd], capture_output=True, text=True, check=False)
         assert done.returncode == 0 and "usage" in done.stdout
     done = subprocess.run(

@@ -145,3 +145,22 @@ def test_cli_ingest_then_analyze(tmp_path, capsys):
     # the synthetic stand-in makes haulage speed the strongest driver of every boot
     assert doc["rms_rear_flat_y"]["range"]["speed"]["rank"] == 1
     assert doc["rms_rear_flat_y"]["range"]["speed"]["best_level"] == 2
+
+
+def test_band_and_third_octave_responses_for_spectral_ranking(tmp_path):
+    exp = write_example_dataset(THESIS, tmp_path, fmt="tdms", duration_s=3.0)
+    _edit(
+        exp,
+        "[lab.processing]",
+        "[lab.metrics]\nthird_octaves = true\nbands_hz = [[20.0, 50.0]]\n\n[lab.processing]",
+    )
+    r = ingest_experiment(exp)
+    assert r.bad_runs.empty, r.bad_runs
+    assert "band_20-50hz_front_guide_y" in r.wide.columns
+    assert "oct3_160hz_front_guide_y" in r.wide.columns  # the 180 Hz impact ring
+    # band powers add up to no more than the broadband mean square (Parseval), and nearly all
+    row = r.long[(r.long.run == 1) & (r.long.boot == "rear_flat") & (r.long.axis == "z")]
+    oct3 = row[row.metric.str.startswith("oct3_")]["value"].to_numpy()
+    total = row[row.metric == "rms_ac"]["value"].item()
+    assert np.sqrt(np.sum(oct3**2)) <= total * 1.0001
+    assert np.sqrt(np.sum(oct3**2)) > 0.9 * total

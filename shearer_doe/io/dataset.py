@@ -186,7 +186,12 @@ def load_dataset(spec: ExperimentSpec, runs: list[int]) -> DatasetSpec:
         raise _err(spec.source, "channels", f"map two file channels to {dupes}.")
     try:
         processing = ProcessingSpec(**dict(lab.get("processing", {})))
-        metrics = MetricSettings(**dict(lab.get("metrics", {})))
+        raw_metrics = dict(lab.get("metrics", {}))
+        if "bands_hz" in raw_metrics:
+            raw_metrics["bands_hz"] = tuple(tuple(b) for b in raw_metrics["bands_hz"])
+        if "velocity_band_hz" in raw_metrics:
+            raw_metrics["velocity_band_hz"] = tuple(raw_metrics["velocity_band_hz"])
+        metrics = MetricSettings(**raw_metrics)
     except (TypeError, InvalidParameterError) as exc:
         raise _err(spec.source, "processing", f"is invalid: {exc}") from None
     return DatasetSpec(
