@@ -291,33 +291,16 @@ def _grouped_quirks(quirks: list[str]) -> tuple[str, ...]:
 def read_hdf5(path: Path, *, fs_hz: float | None = None) -> Recording:
     """HDF5: the toolkit's recording layout (``/channels/<name>`` datasets with ``fs_hz`` and
     ``unit`` attributes), or any file whose 1-D datasets carry an ``fs_hz`` attribute (or a
-    root ``fs_hz``)."""
-    import h5py
-
-    try:
-        f = h5py.File(path, "r")
-    except OSError as exc:
-        raise RecordingFormatError(f"{path}: not a readable HDF5 file ({exc}).") from None
-    channels = []
-    with f:
-        root_fs = f.attrs.get("fs_hz", fs_hz)
-        base = f["channels"] if "channels" in f else f
-
-        def visit(name, obj):
-            if isinstance(obj, h5py.Dataset) and obj.ndim == 1 and obj.dtype.kind in "fiu":
-                fs = obj.attrs.get("fs_hz", root_fs)
-                fs = _fs_or_fail(
-                    path,
-                    None if fs is None else float(fs),
-                    f"dataset {name!r} has no fs_hz attribute",
-                )
-                unit = obj.attrs.get("unit", "")
-                unit = unit.decode() if isinstance(unit, bytes) else str(unit)
-                channels.append(Channel(name, obj[()].astype(np.float64), fs, unit=unit))
-
-        base.visititems(visit)
-    if not channels:
-        raise RecordingFormatError(f"{path}: no 1-D numeric datasets (channels) found.")
+    root ``fs_hz``). Reads through :func:`stream_hdf5`."""
+    channels = [
+        Channel(
+            st["name"],
+            np.concatenate(list(st["chunks"]())) if st["n_samples"] else np.empty(0),
+            st["fs_hz"],
+            unit=st["unit"],
+        )
+        for st in stream_hdf5(path, fs_hz=fs_hz)
+    ]
     return Recording(tuple(channels), format="hdf5")
 
 
