@@ -14,14 +14,15 @@ from pathlib import Path
 
 from shearer_doe import __version__
 from shearer_doe.cli_analyze import add_analyze_command
-from shearer_doe.cli_signals import add_lab_commands, add_signal_commands
-from shearer_doe.design.arrays import array_info, list_arrays
+from shearer_doe.cli_signals import add_lab_commands, add_model_commands, add_signal_commands
 from shearer_doe.errors import ShearerDoeError
 
 __all__ = ["main"]
 
 
 def _cmd_arrays(args: argparse.Namespace) -> int:
+    from shearer_doe.design.arrays import array_info, list_arrays
+
     infos = [array_info(n) for n in list_arrays()]
     if args.json:
         rows = [
@@ -91,6 +92,7 @@ def _parser() -> argparse.ArgumentParser:
     add_analyze_command(sub)
     add_signal_commands(sub)
     add_lab_commands(sub)
+    add_model_commands(sub)
     return parser
 
 

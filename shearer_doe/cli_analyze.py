@@ -5,10 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from shearer_doe.analysis.anova import POOL_RULES
-from shearer_doe.analysis.range_analysis import GOALS
-from shearer_doe.analysis.sn import SN_KINDS
-from shearer_doe.analysis.summary import AnalysisSettings, contribution_matrix
+from shearer_doe._options import GOALS, POOL_RULES, SN_KINDS
 from shearer_doe.errors import ConfigError
 
 __all__ = ["add_analyze_command"]
@@ -22,6 +19,7 @@ def _split(text: str | None) -> list[str] | None:
 
 def _run(args: argparse.Namespace) -> int:
     from shearer_doe import report, workflow
+    from shearer_doe.analysis.summary import AnalysisSettings, contribution_matrix
 
     settings = AnalysisSettings(
         goal=args.goal,

@@ -7,7 +7,7 @@ import json
 
 from shearer_doe.errors import ConfigError
 
-__all__ = ["add_lab_commands", "add_signal_commands"]
+__all__ = ["add_lab_commands", "add_model_commands", "add_signal_commands"]
 
 
 def _read(args: argparse.Namespace):
@@ -199,3 +199,31 @@ def add_lab_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--fs-hz", type=float, default=2000.0)
     p.add_argument("--duration-s", type=float, default=6.0)
     p.set_defaults(func=_example)
+
+
+def _model_files(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from shearer_doe.io.model_files import model_files
+    from shearer_doe.io.tables import atomic_path
+
+    texts = model_files(args.directory, length_ratio=args.length_ratio, law=args.law)
+    for name, text in texts.items():
+        with atomic_path(Path(args.directory) / name) as tmp:
+            tmp.write_text(text, encoding="utf-8")
+        print(f"wrote {Path(args.directory) / name}")
+    return 0
+
+
+def add_model_commands(sub: argparse._SubParsersAction) -> None:
+    """Register ``model-files``."""
+    p = sub.add_parser(
+        "model-files",
+        help="(re)write the model parameter files and README",
+        description="Render model/mg500-1130.toml from the parameter schema and "
+        "derive mg500-1130-1to10.toml by similarity scaling.",
+    )
+    p.add_argument("directory", help="model folder")
+    p.add_argument("--length-ratio", type=float, default=10.0, help="C_l (default 10)")
+    p.add_argument("--law", choices=("cauchy", "froude"), default="cauchy")
+    p.set_defaults(func=_model_files)

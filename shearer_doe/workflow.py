@@ -27,10 +27,25 @@ def plan_experiment(path: str | Path) -> Plan:
         When the factors do not fit; the message names the file and the ``array`` key.
     """
     spec = load_experiment(path)
+    if spec.model:
+        _check_model_paths(path, spec)
     try:
         return make_plan(spec)
     except DesignError as exc:
         raise DesignError(f"{path}: `array` = {spec.array!r}: {exc}") from None
+
+
+def _check_model_paths(path, spec) -> None:
+    """Every parameter a factor sets must be a model parameter (a dry run of the overrides)."""
+    from shearer_doe.dynamics.params import defaults, load_parameters, with_overrides
+
+    base = load_parameters(defaults())
+    for k, f in enumerate(spec.factors):
+        for level in range(f.n_levels):
+            try:
+                with_overrides(base, f.settings(level))
+            except InvalidParameterError as exc:
+                raise ConfigError(f"{path}: `factors[{k}]` ({f.name}): {exc}") from None
 
 
 def write_experiment_plan(path: str | Path, outdir: str | Path) -> tuple[Plan, dict[str, Path]]:

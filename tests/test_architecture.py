@@ -11,8 +11,8 @@ ALLOWED = {
     "design": {"errors", "design"},
     "signals": {"errors", "signals"},
     "dynamics": {"errors", "dynamics"},
-    "analysis": {"errors", "design", "signals", "analysis"},
-    "io": {"errors", "design", "signals", "analysis", "io"},
+    "analysis": {"errors", "_options", "design", "signals", "analysis"},
+    "io": {"errors", "design", "signals", "dynamics", "analysis", "io"},
     "plotting": {"errors", "design", "signals", "analysis"},
     "report": {"errors", "design", "signals", "analysis", "io", "plotting", "report"},
     "workflow": {
@@ -31,6 +31,7 @@ ALLOWED = {
     "cli": None,  # top layer: anything
     "__main__": {"cli"},
     "__init__": set(),
+    "_options": set(),
 }
 PURE = ("design", "signals", "dynamics", "analysis")
 

@@ -78,6 +78,11 @@ def test_arrays_json_lists_catalogue(capsys):
         (GOOD.replace('array = "auto"', 'array = "L7"'), "`array` must be"),
         (GOOD.replace("seed = 3", "seed = -1"), "seed"),
         (GOOD.replace("levels = [1, 2, 3]", "levels = [1, 'a']"), "all numbers or all labels"),
+        (
+            'model = "m.toml"\n'
+            + GOOD.replace("levels = [1, 2, 3]", 'levels = [1, 2, 3]\nparameter = "boot.size_m"'),
+            "not a model parameter",
+        ),
     ],
 )
 def test_user_errors_exit_2_with_one_line_and_write_nothing(tmp_path, capsys, text, needle):

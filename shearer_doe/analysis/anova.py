@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from shearer_doe._options import POOL_RULES
 from shearer_doe.analysis.design_table import DesignTable, Source
 from shearer_doe.errors import InvalidParameterError
 
@@ -29,7 +30,6 @@ __all__ = [
     "raw_sums_of_squares",
 ]
 
-POOL_RULES = ("none", "ms-below-error", "f-below-2", "pool-half", "manual")
 ROW_COLUMNS = (
     "source",
     "role",

@@ -15,13 +15,12 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from shearer_doe._options import GOALS
 from shearer_doe.analysis.anova import as_observations
 from shearer_doe.analysis.design_table import DesignTable, level_order
 from shearer_doe.errors import InvalidParameterError
 
 __all__ = ["GOALS", "RangeResult", "best_index", "range_analysis"]
-
-GOALS = ("smaller", "larger", "nominal")
 
 
 def best_index(means: np.ndarray, goal: str, target: float | None = None) -> int | None:

@@ -13,11 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from shearer_doe._options import SN_KINDS
 from shearer_doe.errors import InvalidParameterError
 
 __all__ = ["SN_KINDS", "sn_ratio"]
-
-SN_KINDS = ("smaller", "larger", "nominal", "nominal-adjusted", "variance")
 
 
 def _check(y: np.ndarray, kind: str) -> np.ndarray:

@@ -1,0 +1,106 @@
+"""Model parameter files in ``model/``: read them, and render them from the schema.
+
+The full-scale file and its 1:10 derivative are both rendered by :func:`render_parameters`
+(every key with its unit, provenance tag and meaning as a comment), and the 1:10 one is
+computed by the similarity function, so the two cannot drift apart; a test re-renders both.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import MappingProxyType
+
+from shearer_doe.dynamics.params import SCHEMA, load_parameters
+from shearer_doe.errors import ConfigError, InvalidParameterError
+from shearer_doe.io.config import read_toml
+
+__all__ = ["model_files", "read_parameters", "render_parameters", "render_readme"]
+
+
+def read_parameters(path: str | Path) -> MappingProxyType:
+    """Read and validate a model parameter file; errors name the file and the key."""
+    path = Path(path)
+    tree = read_toml(path)
+    try:
+        return load_parameters(tree, source=str(path))
+    except InvalidParameterError as exc:
+        raise ConfigError(str(exc)) from None
+
+
+def _value(v) -> str:
+    if isinstance(v, str):
+        return f'"{v}"'
+    return repr(float(v))
+
+
+def render_parameters(params: MappingProxyType, *, title: str, notes: list[str] = ()) -> str:
+    """TOML text of a parameter set: one table per section, a comment per key."""
+    lines = [
+        f"# {title}",
+        "# Generated from shearer_doe.dynamics.params.SCHEMA; do not edit by",
+        "# hand: regenerate with `shearer-doe model-files model/`.",
+        *[f"# {n}" for n in notes],
+    ]
+    for sec, keys in SCHEMA.items():
+        lines += ["", f"[{sec}]"]
+        for key, p in keys.items():
+            lines.append(f"{key} = {_value(params[sec][key])}  # [{p.tag}] {p.meaning} ({p.unit})")
+    return "\n".join(lines) + "\n"
+
+
+def render_readme(full: MappingProxyType, model: MappingProxyType, report: dict) -> str:
+    """``model/README.md``: every key with unit, tag, meaning and both values."""
+    tags = (
+        "[T] thesis abstract/TOC, [G] group paper, [L] literature, [R] reconstruction, "
+        "[E] engineering estimate (see shared/docs/model.md)"
+    )
+    lines = [
+        "# Model parameter sets",
+        "",
+        "`mg500-1130.toml` is the full-scale MG500/1130 walking unit; "
+        "`mg500-1130-1to10.toml` is derived from it by "
+        f"{report['law']} similarity with C_l = {report['length_ratio']:g}. "
+        "Both are generated (`shearer-doe model-files model/`).",
+        "",
+        f"Provenance tags: {tags}.",
+        "",
+        f"Π-groups violated by the 1:10 set: {', '.join(report['violated']) or 'none'}. "
+        f"Not scaled (surface properties, gravity): {', '.join(report['unscaled'])}.",
+        "",
+        "| key | unit | tag | meaning | full scale | 1:10 |",
+        "|---|---|---|---|---|---|",
+    ]
+    for sec, keys in SCHEMA.items():
+        for key, p in keys.items():
+            lines.append(
+                f"| `{sec}.{key}` | {p.unit} | {p.tag} | {p.meaning} | "
+                f"{_cell(full[sec][key])} | {_cell(model[sec][key])} |"
+            )
+    return "\n".join(lines) + "\n"
+
+
+def _cell(v) -> str:
+    return v if isinstance(v, str) else f"{v:.6g}"
+
+
+def model_files(
+    directory: str | Path, *, length_ratio: float = 10.0, law: str = "cauchy"
+) -> dict[str, str]:
+    """Texts of ``mg500-1130.toml``, ``mg500-1130-1to10.toml`` and ``README.md``."""
+    from shearer_doe.dynamics.similarity import scale_parameters
+
+    full = load_parameters({})
+    model, report = scale_parameters(full, length_ratio=length_ratio, law=law)
+    notes = [
+        f"{report['law']} similarity, C_l = {length_ratio:g}; violated Π-groups: "
+        f"{', '.join(report['violated']) or 'none'}"
+    ]
+    if not Path(directory).is_dir():
+        raise ConfigError(f"{directory}: no such folder.")
+    return {
+        "mg500-1130.toml": render_parameters(full, title="MG500/1130 walking unit, full scale"),
+        "mg500-1130-1to10.toml": render_parameters(
+            model, title="MG500/1130 walking unit, 1:10 similarity prototype", notes=notes
+        ),
+        "README.md": render_readme(full, model, report),
+    }
