@@ -40,6 +40,8 @@ SCHEMA: dict[str, dict[str, Param]] = {
         "cg_height_m": _p(0.65, "m", "E", "c.g. height above the rail"),
         "boot_spacing_m": _p(5.0, "m", "E", "distance between front and rear boots"),
         "track_width_m": _p(0.9, "m", "E", "goaf-side guiding boots to coal-wall flat boots"),
+        "drum_longitudinal_m": _p(4.0, "m", "E", "drum centres ahead of / behind the c.g."),
+        "drum_lateral_m": _p(0.9, "m", "E", "drum centres toward the coal wall from the c.g."),
     },
     "boot": {
         "guide_mass_kg": _p(250.0, "kg", "E", "mass of one guiding boot"),
@@ -50,6 +52,7 @@ SCHEMA: dict[str, dict[str, Param]] = {
         "contact_stiffness_lateral_n_per_m": _p(2.0e8, "N/m", "E", "boot-rail K, flanks"),
         "contact_exponent": _p(1.0, "-", "R", "n of F = K d^n (1 flat face, 1.5 Hertz point)"),
         "restitution": _p(0.5, "-", "E", "coefficient of restitution, steel with coal dust"),
+        "impact_velocity_m_s": _p(0.05, "m/s", "R", "reference approach speed v- of the damping"),
         "clearance_vertical_m": _p(0.003, "m", "E", "guiding boot hook clearance"),
         "clearance_lateral_m": _p(0.003, "m", "E", "guiding boot flank clearance"),
     },
