@@ -34,9 +34,9 @@ def _metrics_vs_welch() -> str:
 
     return report(
         "all metrics + PSD, 12 ch x 10 min x 10 kHz",
-        best_time_s(ours, repeat=2),
+        best_time_s(ours, repeat=3),
         "scipy.signal.welch alone",
-        best_time_s(welch, repeat=2),
+        best_time_s(welch, repeat=3),
     )
 
 
