@@ -16,12 +16,12 @@ from numpy.typing import NDArray
 from scipy import signal
 from scipy.integrate import solve_ivp
 
-from shearer_doe.dynamics.system import BOOTS, N_Q, build_model, forces, initial_state, rhs
+from shearer_doe.dynamics.system import BOOTS, N_Q, build_model, initial_state
 from shearer_doe.errors import InvalidParameterError, SimulationError
 
 __all__ = ["METHODS", "SimResult", "SimSettings", "simulate"]
 
-METHODS = ("LSODA", "Radau", "BDF", "RK45", "DOP853")
+METHODS = ("rk4", "LSODA", "Radau", "BDF", "RK45", "DOP853")
 
 
 @dataclass(frozen=True, slots=True)
@@ -37,7 +37,10 @@ class SimSettings:
     fs_out_hz : float
         Output sampling rate, Hz.
     method : str
-        A :data:`METHODS` name (scipy ``solve_ivp``).
+        ``"rk4"`` (default: the compiled fixed-step integrator, step ``dt_s``) or a scipy
+        ``solve_ivp`` method name, run on the same compiled right-hand side.
+    dt_s : float
+        Step of ``rk4``; it must resolve the stiffest mode (boot contact/LuGre, kHz at 1:10).
     rtol, atol : float
     max_step_s : float
     oversample : int
@@ -47,7 +50,8 @@ class SimSettings:
     duration_s: float = 2.0
     discard_s: float = 0.5
     fs_out_hz: float = 2000.0
-    method: str = "LSODA"
+    method: str = "rk4"
+    dt_s: float = 1e-5
     rtol: float = 1e-5
     atol: float = 1e-9
     max_step_s: float = 2e-4
@@ -62,7 +66,7 @@ class SimSettings:
             raise InvalidParameterError(
                 f"need duration_s > discard_s >= 0; got {self.duration_s}, {self.discard_s}."
             )
-        for key in ("fs_out_hz", "rtol", "atol", "max_step_s"):
+        for key in ("fs_out_hz", "rtol", "atol", "max_step_s", "dt_s"):
             if not getattr(self, key) > 0:
                 raise InvalidParameterError(f"`{key}` must be > 0; got {getattr(self, key)}.")
 
@@ -88,44 +92,46 @@ class SimResult:
     settings: dict
 
 
-def _sample(sol, model, t_grid: NDArray) -> dict[str, NDArray]:
-    ys = sol.sol(t_grid)
-    acc = np.empty((t_grid.size, 12))
-    extra = {
-        k: np.empty((t_grid.size, n)) for k, n in (("normal", 4), ("friction", 4), ("mesh", 2))
-    }
-    for k, t in enumerate(t_grid):
-        f = forces(t, ys[:, k], model)
-        acc[k] = (f["generalised"] / model.masses)[6:18]
-        for key in extra:
-            extra[key][k] = f[key]
+def _channels(acc: NDArray, diag: NDArray, vx: NDArray) -> dict[str, NDArray]:
     out = {f"{b}_{a}": acc[:, 3 * i + n] for i, b in enumerate(BOOTS) for n, a in enumerate("xyz")}
-    vx = ys[N_Q + 6 : N_Q + 18 : 3].T
     for i, b in enumerate(BOOTS):
-        out[f"normal_{b}"] = extra["normal"][:, i]
-        out[f"friction_{b}"] = extra["friction"][:, i]
+        out[f"normal_{b}"] = diag[:, i]
+        out[f"friction_{b}"] = diag[:, 4 + i]
         out[f"stick_{b}"] = (np.abs(vx[:, i]) < 1e-3).astype(float)
-    out["mesh_front"], out["mesh_rear"] = extra["mesh"][:, 0], extra["mesh"][:, 1]
-    out["speed_m_s"] = ys[N_Q]
+    out["mesh_front"], out["mesh_rear"] = diag[:, 8], diag[:, 9]
+    out["speed_m_s"] = vx.mean(axis=1)
     return out
 
 
-def simulate(params, settings: SimSettings | None = None, *, seed: int = 0) -> SimResult:
-    """Integrate one run and return its sampled outputs.
+def _solve_ivp(model, s: SimSettings, t_grid: NDArray):
+    """A scipy method on the compiled right-hand side; outputs at ``t_grid``."""
+    from shearer_doe.dynamics.fast import pack, rhs_fast
 
-    Raises
-    ------
-    SimulationError
-        When the solver fails (its status and message are kept).
-    """
-    s = settings or SimSettings()
-    model = build_model(params, duration_s=s.duration_s, seed=seed)
+    pk = pack(model)
+    args = (
+        pk["par"],
+        pk["masses"],
+        pk["gravity_force"],
+        pk["boots"],
+        pk["wheels"],
+        pk["drums"],
+        pk["drum_mean"],
+        pk["drum_xi"],
+        pk["rail_y"],
+        pk["rail_lat"],
+    )
+    diag = np.zeros(10)
+
+    def f(t, y):
+        out = np.empty(y.size)
+        rhs_fast(t, y, *args, out, diag)
+        return out
+
     sol = solve_ivp(
-        rhs,
+        f,
         (0.0, s.duration_s),
         initial_state(model),
         method=s.method,
-        args=(model,),
         rtol=s.rtol,
         atol=s.atol,
         max_step=s.max_step_s,
@@ -135,13 +141,52 @@ def simulate(params, settings: SimSettings | None = None, *, seed: int = 0) -> S
         raise SimulationError(
             f"solver {s.method} failed at t = {sol.t[-1]:.4g} s: {sol.message}", status=sol.status
         )
+    ys = sol.sol(t_grid)
+    acc, dg, vx = (
+        np.empty((t_grid.size, 12)),
+        np.empty((t_grid.size, 10)),
+        np.empty((t_grid.size, 4)),
+    )
+    for k, t in enumerate(t_grid):
+        d = f(t, ys[:, k])
+        acc[k], dg[k], vx[k] = d[N_Q + 6 : N_Q + 18], diag, ys[N_Q + 6 : N_Q + 18 : 3, k]
+    return acc, dg, vx, int(sol.nfev), sol.status, str(sol.message)
+
+
+def simulate(params, settings: SimSettings | None = None, *, seed: int = 0) -> SimResult:
+    """Integrate one run and return its sampled outputs (after ``discard_s``).
+
+    Raises
+    ------
+    SimulationError
+        When the solver fails or the state stops being finite (status and message kept).
+    """
+    from shearer_doe.dynamics.fast import integrate_rk4
+
+    s = settings or SimSettings()
+    model = build_model(params, duration_s=s.duration_s, seed=seed)
     fs_in = s.fs_out_hz * s.oversample
-    t_grid = np.arange(s.discard_s, s.duration_s, 1 / fs_in)
-    raw = _sample(sol, model, t_grid)
+    if s.method == "rk4":
+        t_all, acc, dg, vx, done, planned = integrate_rk4(
+            model, initial_state(model), dt_s=s.dt_s, duration_s=s.duration_s, sample_dt_s=1 / fs_in
+        )
+        if done < planned:
+            raise SimulationError(
+                f"rk4 diverged at t = {done * s.dt_s:.4g} s with dt_s = "
+                f"{s.dt_s:g}; try a smaller dt_s.",
+                status=-1,
+            )
+        keep = t_all >= s.discard_s - 1e-12
+        acc, dg, vx = acc[keep], dg[keep], vx[keep]
+        nfev, status, message = 4 * planned, 0, "rk4 reached the end"
+    else:
+        t_grid = np.arange(s.discard_s, s.duration_s, 1 / fs_in)
+        acc, dg, vx, nfev, status, message = _solve_ivp(model, s, t_grid)
+    raw = _channels(acc, dg, vx)
     out = {}
     for name, x in raw.items():
         if name.startswith("stick_"):
             out[name] = x[:: s.oversample]
         else:
             out[name] = signal.decimate(x, s.oversample, ftype="fir", zero_phase=True)
-    return SimResult(s.fs_out_hz, out, sol.status, sol.message, int(sol.nfev), s.to_dict())
+    return SimResult(s.fs_out_hz, out, status, message, nfev, s.to_dict())

@@ -113,7 +113,10 @@ def _rail(p: dict, duration_s: float, rng: np.random.Generator):
     x = np.arange(-n_pans, n_pans + 1) * e["pan_length_m"]
     slopes = rng.normal(0.0, math.radians(e["joint_angle_vertical_deg"]), x.size - 1)
     y = np.concatenate([[0.0], np.cumsum(slopes * e["pan_length_m"])])
-    y -= np.interp(0.0, x, y)
+    # the boots start on the rail: remove the line through the front and rear boot positions
+    half = p["body"]["boot_spacing_m"] / 2
+    y_f, y_r = np.interp(half, x, y), np.interp(-half, x, y)
+    y -= (y_f + y_r) / 2 + (y_f - y_r) / (2 * half) * x
     return x, y
 
 

@@ -1,0 +1,359 @@
+"""The compiled right-hand side and a fixed-step RK4 integrator (numba).
+
+:func:`rhs_fast` evaluates exactly the equations of :mod:`shearer_doe.dynamics.system` (a test
+compares the two at random states); :func:`integrate_rk4` steps them with a fixed step and
+writes the boot accelerations and the contact, friction and mesh forces at every output sample.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from shearer_doe.dynamics.system import N_Q, Model
+
+__all__ = ["integrate_rk4", "pack", "rhs_fast"]
+
+# indices into the packed parameter vector
+(
+    K_C,
+    C_C,
+    K_V,
+    K_L,
+    N_EXP,
+    CHI_V,
+    CHI_L,
+    CLR_V,
+    CLR_L,
+    Y_RAIL,
+    LAW,
+    MU_S,
+    MU_C,
+    V_S,
+    D_S,
+    MU_V,
+    V_EPS,
+    S0,
+    S1,
+    S2,
+    K_B,
+    C_B,
+    ALPHA_P,
+    R_P,
+    E_P,
+    PITCH,
+    K1,
+    EPS,
+    HARM,
+    BACKLASH,
+    ZETA_M,
+    M_W,
+    K_T,
+    C_T,
+    OMEGA,
+    RAMP,
+    RAIL_X0,
+    RAIL_DX,
+    DRUM_DT,
+    N_LAW,
+) = range(40)
+_LAWS = {"coulomb": 0.0, "stribeck": 1.0, "lugre": 2.0}
+
+
+def pack(model: Model) -> dict:
+    """Arrays the compiled code needs, from a :class:`Model`."""
+    p = model.p
+    bt, me, fr = p["boot"], p["mesh"], p["friction"]
+    f = model.friction
+    chi = 3 * (1 - bt["restitution"] ** 2) / (4 * bt["impact_velocity_m_s"])
+    vec = np.zeros(40)
+    vec[[K_C, C_C, K_V, K_L, N_EXP]] = (
+        bt["connection_stiffness_n_per_m"],
+        bt["connection_damping_n_s_per_m"],
+        bt["contact_stiffness_vertical_n_per_m"],
+        bt["contact_stiffness_lateral_n_per_m"],
+        bt["contact_exponent"],
+    )
+    vec[CHI_V] = chi * bt["contact_stiffness_vertical_n_per_m"]
+    vec[CHI_L] = chi * bt["contact_stiffness_lateral_n_per_m"]
+    vec[[CLR_V, CLR_L, Y_RAIL]] = (
+        bt["clearance_vertical_m"],
+        bt["clearance_lateral_m"],
+        -p["body"]["cg_height_m"],
+    )
+    vec[LAW] = _LAWS[fr["law"]]
+    vec[MU_S] = getattr(f, "mu_static", f.mu_coulomb)
+    vec[MU_C] = f.mu_coulomb
+    vec[V_S] = getattr(f, "stribeck_velocity_m_s", 1.0)
+    vec[D_S] = getattr(f, "stribeck_exponent", 2.0)
+    vec[MU_V] = getattr(f, "viscous_s_per_m", 0.0)
+    vec[V_EPS] = getattr(f, "regularisation_velocity_m_s", 1.0)
+    vec[S0] = getattr(f, "sigma0_per_m", 0.0)
+    vec[S1] = getattr(f, "sigma1_s_per_m", 0.0)
+    vec[S2] = getattr(f, "sigma2_s_per_m", 0.0)
+    vec[[K_B, C_B]] = me["bearing_stiffness_n_per_m"], me["bearing_damping_n_s_per_m"]
+    vec[ALPHA_P] = math.radians(me["pressure_angle_deg"])
+    vec[[R_P, E_P, PITCH, K1, EPS, HARM, BACKLASH, ZETA_M, M_W]] = (
+        me["pitch_radius_m"],
+        me["pitch_error_m"],
+        me["pin_pitch_m"],
+        me["single_pair_stiffness_n_per_m"],
+        me["contact_ratio"],
+        me["harmonics"],
+        me["backlash_m"],
+        me["damping_ratio"],
+        me["wheel_mass_kg"],
+    )
+    vec[[K_T, C_T]] = me["drive_stiffness_n_m_per_rad"], me["drive_damping_n_m_s_per_rad"]
+    vec[[OMEGA, RAMP]] = model.omega_rad_s, model.ramp_s
+    vec[RAIL_X0], vec[RAIL_DX] = model.rail_x[0], model.rail_x[1] - model.rail_x[0]
+    vec[DRUM_DT] = model.drum_time[1] - model.drum_time[0]
+    gvec = (
+        np.concatenate(
+            [
+                model.gravity,
+                [0, 0, 0],
+                np.tile(model.gravity, 4),
+                [model.gravity[0], model.gravity[1], 0] * 2,
+            ]
+        )
+        * model.masses
+    )
+    return {
+        "par": vec,
+        "masses": model.masses.copy(),
+        "gravity_force": gvec,
+        "boots": model.boot_points.copy(),
+        "wheels": model.wheel_points.copy(),
+        "drums": model.drum_points.copy(),
+        "drum_mean": model.drum_mean.copy(),
+        "drum_xi": model.drum_xi.copy(),
+        "rail_y": model.rail_y.copy(),
+        "rail_lat": model.rail_lateral.copy(),
+    }
+
+
+@njit(cache=True)
+def _interp(x0, dx, arr, x):
+    u = (x - x0) / dx
+    i = int(math.floor(u))  # noqa: RUF046 (numba typing)
+    if i < 0:
+        return arr[0]
+    if i >= arr.size - 1:
+        return arr[arr.size - 1]
+    w = u - i
+    return arr[i] * (1 - w) + arr[i + 1] * w
+
+
+@njit(cache=True)
+def _contact(delta, ddot, k, chi, n):
+    if delta <= 0:
+        return 0.0
+    pen = delta**n
+    f = k * pen + chi * pen * ddot
+    return f if f > 0 else 0.0
+
+
+@njit(cache=True)
+def _softplus(u):
+    return max(u, 0.0) + math.log1p(math.exp(-abs(u)))
+
+
+@njit(cache=True)
+def _friction(par, v, normal, z):
+    law = par[LAW]
+    if law == 0.0:
+        return -par[MU_C] * normal * math.tanh(v / par[V_EPS]), 0.0
+    if law == 1.0:
+        mu = par[MU_C] + (par[MU_S] - par[MU_C]) * math.exp(-(abs(v / par[V_S]) ** par[D_S]))
+        mu += par[MU_V] * abs(v)
+        return -mu * normal * math.tanh(v / par[V_EPS]), 0.0
+    g = par[MU_C] + (par[MU_S] - par[MU_C]) * math.exp(-((v / par[V_S]) ** 2))
+    zd = v - par[S0] * abs(v) * z / g
+    return -normal * (par[S0] * z + par[S1] * zd + par[S2] * v), zd
+
+
+@njit(cache=True)
+def _cross(a, b):
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
+@njit(cache=True)
+def rhs_fast(
+    t,
+    y,
+    par,
+    masses,
+    gforce,
+    boots_p,
+    wheels_p,
+    drums_p,
+    drum_mean,
+    drum_xi,
+    rail_y,
+    rail_lat,
+    out,
+    diag,
+):
+    """dy/dt into ``out``; ``diag`` gets [normal(4), friction(4), mesh(2)]."""
+    q = y[:N_Q]
+    v = y[N_Q : 2 * N_Q]
+    gen = gforce.copy()
+    r0 = q[0:3]
+    phi = q[3:6]
+    v0 = v[0:3]
+    w0 = v[3:6]
+    fb = np.zeros(3)
+    mb = np.zeros(3)
+    for i in range(4):
+        pt = boots_p[i]
+        a = pt + r0 + _cross(phi, pt)
+        ad = v0 + _cross(w0, pt)
+        rb = q[6 + 3 * i : 9 + 3 * i]
+        vb = v[6 + 3 * i : 9 + 3 * i]
+        fc = par[K_C] * (a - rb) + par[C_C] * (ad - vb)
+        fboot = fc.copy()
+        fb -= fc
+        mb += _cross(pt, -fc)
+        yr = par[Y_RAIL] + _interp(par[RAIL_X0], par[RAIL_DX], rail_y, rb[0])
+        n_top = _contact(yr - rb[1], -vb[1], par[K_V], par[CHI_V], par[N_EXP])
+        fboot[1] += n_top
+        total = n_top
+        if i < 2:
+            n_hook = _contact(rb[1] - yr - par[CLR_V], vb[1], par[K_V], par[CHI_V], par[N_EXP])
+            zr = rail_lat[i]
+            n_goaf = _contact(rb[2] - zr - par[CLR_L], vb[2], par[K_L], par[CHI_L], par[N_EXP])
+            n_face = _contact(zr - rb[2] - par[CLR_L], -vb[2], par[K_L], par[CHI_L], par[N_EXP])
+            fboot[1] -= n_hook
+            fboot[2] += n_face - n_goaf
+            total += n_hook + n_goaf + n_face
+        ff, zd = _friction(par, vb[0], total, y[2 * N_Q + i])
+        fboot[0] += ff
+        diag[i] = total
+        diag[4 + i] = ff
+        out[2 * N_Q + i] = zd if par[LAW] == 2.0 else 0.0
+        for k in range(3):
+            gen[6 + 3 * i + k] += fboot[k]
+    rs = par[RAMP]
+    if t >= rs:
+        ramp = 1.0
+        theta_cmd = par[OMEGA] * (t - rs / 2)
+    else:
+        s = t / rs
+        ramp = s * s * (3 - 2 * s)
+        theta_cmd = par[OMEGA] * (t**3 / rs**2 - t**4 / (2 * rs**3))
+    omega_cmd = par[OMEGA] * ramp
+    ca, sa = math.cos(par[ALPHA_P]), math.sin(par[ALPHA_P])
+    b = par[BACKLASH]
+    sm = max(b / 20, 1e-12)
+    for j in range(2):
+        pt = wheels_p[j]
+        a = pt + r0 + _cross(phi, pt)
+        ad = v0 + _cross(w0, pt)
+        x, yw, th = q[18 + 3 * j], q[19 + 3 * j], q[20 + 3 * j]
+        vx, vy, vth = v[18 + 3 * j], v[19 + 3 * j], v[20 + 3 * j]
+        fbx = par[K_B] * (a[0] - x) + par[C_B] * (ad[0] - vx)
+        fby = par[K_B] * (a[1] - yw) + par[C_B] * (ad[1] - vy)
+        fvec = np.array([fbx, fby, 0.0])
+        fb -= fvec
+        mb += _cross(pt, -fvec)
+        xt = x - pt[0]
+        err = par[E_P] * math.sin(2 * math.pi * xt / par[PITCH])
+        delta = par[R_P] * th - xt * ca - (yw - pt[1]) * sa - err
+        ddot = par[R_P] * vth - vx * ca - vy * sa
+        km = par[EPS] * par[K1]
+        duty = par[EPS] - 1
+        ph = 2 * math.pi * xt / par[PITCH]
+        for n in range(1, int(par[HARM]) + 1):
+            km += par[K1] * 2 * math.sin(math.pi * n * duty) / (math.pi * n) * math.cos(n * ph)
+        engaged = 0.5 * (1 + math.tanh((abs(delta) - b) / sm))
+        cm = 2 * par[ZETA_M] * math.sqrt(km * par[M_W])
+        dz = sm * (_softplus((delta - b) / sm) - _softplus((-delta - b) / sm))
+        fm = km * dz + cm * ddot * engaged
+        diag[8 + j] = fm
+        torque = par[K_T] * (theta_cmd - th) + par[C_T] * (omega_cmd - vth)
+        gen[18 + 3 * j] += fbx + fm * ca
+        gen[19 + 3 * j] += fby + fm * sa
+        gen[20 + 3 * j] += torque - par[R_P] * fm
+    for d in range(2):
+        xi = _interp(0.0, par[DRUM_DT], drum_xi[d], t)
+        fd = drum_mean[d] * (1 + xi) * ramp
+        fb += fd
+        mb += _cross(drums_p[d], fd)
+    for k in range(3):
+        gen[k] += fb[k]
+        gen[3 + k] += mb[k]
+    for k in range(N_Q):
+        out[k] = v[k]
+        out[N_Q + k] = gen[k] / masses[k]
+
+
+@njit(cache=True)
+def _step(t, y, dt, args, k1, k2, k3, k4, tmp, diag):
+    (par, masses, gforce, bp, wp, dp, dm, dx, ry, rl) = args
+    rhs_fast(t, y, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k1, diag)
+    tmp[:] = y + 0.5 * dt * k1
+    rhs_fast(t + 0.5 * dt, tmp, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k2, diag)
+    tmp[:] = y + 0.5 * dt * k2
+    rhs_fast(t + 0.5 * dt, tmp, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k3, diag)
+    tmp[:] = y + dt * k3
+    rhs_fast(t + dt, tmp, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k4, diag)
+    y += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+@njit(cache=True)
+def _run(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
+    y = y0.copy()
+    n = y.size
+    k1, k2, k3, k4, tmp = (np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n))
+    diag = np.zeros(10)
+    (par, masses, gforce, bp, wp, dp, dm, dx, ry, rl) = args
+    rec = 0
+    for s in range(n_steps):
+        t = s * dt
+        if s % every == 0 and rec < out_acc.shape[0]:
+            rhs_fast(t, y, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k1, diag)
+            out_acc[rec, :] = k1[N_Q + 6 : N_Q + 18]
+            out_diag[rec, :] = diag
+            for i in range(4):
+                out_vx[rec, i] = y[N_Q + 6 + 3 * i]
+            rec += 1
+        _step(t, y, dt, args, k1, k2, k3, k4, tmp, diag)
+        if not np.all(np.isfinite(y)):
+            return y, s
+    return y, n_steps
+
+
+def integrate_rk4(model: Model, y0, *, dt_s: float, duration_s: float, sample_dt_s: float):
+    """Fixed-step RK4 from t = 0; samples every ``sample_dt_s`` (a multiple of ``dt_s``).
+
+    Returns
+    -------
+    (t, acc (n, 12), diag (n, 10), vx (n, 4), steps_done, steps_planned)
+    """
+    pk = pack(model)
+    every = max(round(sample_dt_s / dt_s), 1)
+    n_steps = round(duration_s / dt_s)
+    n_out = (n_steps + every - 1) // every
+    acc = np.zeros((n_out, 12))
+    diag = np.zeros((n_out, 10))
+    vx = np.zeros((n_out, 4))
+    args = (
+        pk["par"],
+        pk["masses"],
+        pk["gravity_force"],
+        pk["boots"],
+        pk["wheels"],
+        pk["drums"],
+        pk["drum_mean"],
+        pk["drum_xi"],
+        pk["rail_y"],
+        pk["rail_lat"],
+    )
+    _, done = _run(np.asarray(y0, dtype=np.float64), dt_s, n_steps, every, args, acc, diag, vx)
+    t = np.arange(n_out) * every * dt_s
+    return t, acc, diag, vx, int(done), n_steps

@@ -1,0 +1,178 @@
+"""The compiled right-hand side and the RK4 integrator against the numpy equations, scipy
+Radau, a closed-form natural frequency, and energy conservation."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from shearer_doe.dynamics import load_parameters, scale_parameters, with_overrides
+from shearer_doe.dynamics.fast import integrate_rk4, pack, rhs_fast
+from shearer_doe.dynamics.system import N_Q, build_model, initial_state, rhs
+
+MODEL = scale_parameters(load_parameters({}))[0]  # 1:10 Cauchy prototype
+
+
+def _args(m):
+    pk = pack(m)
+    return (
+        pk["par"],
+        pk["masses"],
+        pk["gravity_force"],
+        pk["boots"],
+        pk["wheels"],
+        pk["drums"],
+        pk["drum_mean"],
+        pk["drum_xi"],
+        pk["rail_y"],
+        pk["rail_lat"],
+    )
+
+
+@pytest.mark.parametrize("law", ["coulomb", "stribeck", "lugre"])
+@pytest.mark.parametrize("cond", [{}, {"condition.pitch_deg": 8.0}, {"condition.swing_deg": 4.0}])
+def test_compiled_rhs_equals_the_numpy_equations(law, cond):
+    m = build_model(with_overrides(MODEL, {"friction.law": law, **cond}), duration_s=1.0, seed=3)
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        y = initial_state(m) + rng.normal(0, 2e-4, 52)
+        y[N_Q : 2 * N_Q] = rng.normal(0, 0.05, N_Q)
+        t = rng.uniform(0, 1.0)
+        out, diag = np.empty(52), np.zeros(10)
+        rhs_fast(t, y, *_args(m), out, diag)
+        np.testing.assert_allclose(out, rhs(t, y, m), rtol=1e-9, atol=1e-9)
+
+
+def test_rk4_agrees_with_radau_on_the_full_model():
+    """Issue #4: RMS of every boot channel within 1 % of solve_ivp(Radau, tight tolerances)."""
+    duration = 0.08
+    m = build_model(MODEL, duration_s=duration, seed=1)
+    t, acc, _, _, done, planned = integrate_rk4(
+        m, initial_state(m), dt_s=1e-5, duration_s=duration, sample_dt_s=1e-4
+    )
+    assert done == planned
+    args, diag = _args(m), np.zeros(10)
+
+    def f(tt, y):
+        out = np.empty(52)
+        rhs_fast(tt, y, *args, out, diag)
+        return out
+
+    sol = solve_ivp(
+        f,
+        (0, duration),
+        initial_state(m),
+        method="Radau",
+        rtol=1e-7,
+        atol=1e-10,
+        max_step=1e-4,
+        dense_output=True,
+    )
+    assert sol.success
+    ref = np.array([f(tk, sol.sol(tk))[N_Q + 6 : N_Q + 18] for tk in t])
+    keep = t >= 0.02
+    rms_rk4, rms_ref = acc[keep].std(axis=0), ref[keep].std(axis=0)
+    np.testing.assert_allclose(rms_rk4, rms_ref, rtol=0.01)
+
+
+def _conservative(params):
+    return with_overrides(
+        params,
+        {
+            "excitation.front_drum_load_scale": 0.0,
+            "excitation.rear_drum_load_scale": 0.0,
+            "excitation.joint_angle_vertical_deg": 0.0,
+            "friction.law": "coulomb",
+            "friction.mu_coulomb": 0.0,
+            "friction.mu_static": 0.0,
+            "boot.restitution": 1.0,
+            "boot.connection_damping_n_s_per_m": 0.0,
+            "mesh.bearing_damping_n_s_per_m": 0.0,
+            "mesh.drive_damping_n_m_s_per_rad": 0.0,
+            "mesh.damping_ratio": 0.0,
+            "operation.haulage_speed_m_min": 0.0,
+            "mesh.pitch_error_m": 0.0,
+        },
+    )
+
+
+def test_body_bounce_frequency_is_the_closed_form_one():
+    """Body on four series springs (connection + contact): f = sqrt(4 k_s / M) / 2π."""
+    p = _conservative(MODEL)
+    m = build_model(p, duration_s=0.2, seed=0)
+    y0 = initial_state(m)
+    kc, kv = (
+        p["boot"]["connection_stiffness_n_per_m"],
+        p["boot"]["contact_stiffness_vertical_n_per_m"],
+    )
+    k_s = kc * kv / (kc + kv)
+    mass = p["body"]["mass_kg"] + 2 * p["mesh"]["wheel_mass_kg"]  # wheels ride with the body
+    g = p["operation"]["gravity_m_s2"]
+    sag = mass * g / (4 * k_s)
+    y0[1] = -sag - 5e-7  # released 0.5 µm below its static sag: the contacts stay closed
+    mb = np.array([p["boot"]["guide_mass_kg"]] * 2 + [p["boot"]["flat_mass_kg"]] * 2)
+    y0[7:18:3] += -(mass * g / 4 + mb * g) / kv
+    y0[19:24:3] += -sag
+    _, _, diag, _, done, planned = integrate_rk4(m, y0, dt_s=5e-6, duration_s=0.2, sample_dt_s=5e-5)
+    assert done == planned
+    from scipy.signal import periodogram
+
+    # the total contact force follows the body displacement (boot accelerations would be
+    # dominated by the kHz boot-local modes, weighted by omega²)
+    total = diag[:, :4].sum(axis=1)
+    f, pxx = periodogram(total - total.mean(), fs=1 / 5e-5, nfft=1 << 18)
+    f_peak = f[np.argmax(pxx)]
+    # closed form of the linear bounce: body (with the wheels) on four connection springs,
+    # each boot on its contact spring; lowest eigenfrequency of that 5-DOF chain
+    stiff = np.diag([4 * kc] + [kc + kv] * 4)
+    stiff[0, 1:] = stiff[1:, 0] = -kc
+    w2 = np.linalg.eigvals(np.linalg.solve(np.diag([mass, *mb]), stiff)).real
+    expected = math.sqrt(w2.min()) / (2 * math.pi)
+    assert expected == pytest.approx(math.sqrt(4 * k_s / mass) / (2 * math.pi), rel=0.1)
+    assert f_peak == pytest.approx(expected, rel=0.02)
+
+
+def _energy(m, y):
+    p = m.p
+    q, v = y[:N_Q], y[N_Q : 2 * N_Q]
+    ke = 0.5 * np.sum(m.masses * v**2)
+    pe_g = -np.sum(pack(m)["gravity_force"] * q)
+    r0, phi = q[0:3], q[3:6]
+    pe = 0.0
+    bt, me = p["boot"], p["mesh"]
+    for i in range(4):
+        pt = m.boot_points[i]
+        a = pt + r0 + np.cross(phi, pt)
+        pe += 0.5 * bt["connection_stiffness_n_per_m"] * np.sum((a - q[6 + 3 * i : 9 + 3 * i]) ** 2)
+        delta = -p["body"]["cg_height_m"] - q[7 + 3 * i]
+        if delta > 0:
+            pe += 0.5 * bt["contact_stiffness_vertical_n_per_m"] * delta**2
+    for j in range(2):
+        pt = m.wheel_points[j]
+        a = pt + r0 + np.cross(phi, pt)
+        w = q[18 + 3 * j : 21 + 3 * j]
+        pe += 0.5 * me["bearing_stiffness_n_per_m"] * ((a[0] - w[0]) ** 2 + (a[1] - w[1]) ** 2)
+        pe += 0.5 * me["drive_stiffness_n_m_per_rad"] * w[2] ** 2
+    return ke + pe + pe_g
+
+
+def test_energy_is_conserved_with_damping_and_friction_off():
+    p = _conservative(MODEL)
+    m = build_model(p, duration_s=0.05, seed=0)
+    y0 = initial_state(m)
+    rng = np.random.default_rng(7)
+    y0[N_Q : N_Q + 18] = rng.normal(0, 2e-3, 18)  # body and boots moving, wheels in backlash
+    y0[1] -= 4e-6
+    y0[7:18:3] -= 4e-6
+    args, diag = _args(m), np.zeros(10)
+
+    def f(tt, y):
+        out = np.empty(52)
+        rhs_fast(tt, y, *args, out, diag)
+        return out
+
+    sol = solve_ivp(f, (0, 0.05), y0, method="DOP853", rtol=1e-10, atol=1e-13, max_step=2e-5)
+    e = np.array([_energy(m, sol.y[:, k]) for k in range(0, sol.y.shape[1], 50)])
+    ke0 = 0.5 * np.sum(m.masses * y0[N_Q : 2 * N_Q] ** 2)
+    assert np.max(np.abs(e - e[0])) < 1e-4 * ke0
