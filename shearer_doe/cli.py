@@ -14,7 +14,12 @@ from pathlib import Path
 
 from shearer_doe import __version__
 from shearer_doe.cli_analyze import add_analyze_command
-from shearer_doe.cli_signals import add_lab_commands, add_model_commands, add_signal_commands
+from shearer_doe.cli_signals import (
+    add_lab_commands,
+    add_model_commands,
+    add_signal_commands,
+    add_simulation_commands,
+)
 from shearer_doe.errors import ShearerDoeError
 
 __all__ = ["main"]
@@ -93,6 +98,7 @@ def _parser() -> argparse.ArgumentParser:
     add_signal_commands(sub)
     add_lab_commands(sub)
     add_model_commands(sub)
+    add_simulation_commands(sub)
     return parser
 
 
@@ -109,3 +115,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # output piped into head & co.
+        sys.stderr.close()
+        return 0

@@ -23,7 +23,14 @@ from shearer_doe.signals.checks import check_channel, preprocess, steady_window
 from shearer_doe.signals.metrics import channel_metrics, resultant_metrics
 from shearer_doe.signals.recording import Channel
 
-__all__ = ["METRICS", "IngestResult", "ingest_experiment", "ingest_run", "wide_name"]
+__all__ = [
+    "METRICS",
+    "IngestResult",
+    "ingest_experiment",
+    "ingest_run",
+    "responses_from_recordings",
+    "wide_name",
+]
 
 METRICS = (
     "mean",
@@ -230,3 +237,50 @@ def ingest_experiment(path: str | Path) -> IngestResult:
     )
     bad_runs = pd.DataFrame(bad, columns=["run", "file", "reason"])
     return IngestResult(plan, long, _wide(long, plan), bad_runs, notes)
+
+
+def responses_from_recordings(
+    plan: Plan, recordings: str | Path, *, processing=None, metrics=None
+) -> IngestResult:
+    """Response tables of simulated recordings (``run<NN>.h5`` with ``<boot>_<axis>`` channels
+    in m/s²), through the same checks and metrics as lab data."""
+    from shearer_doe.io.dataset import ChannelMap
+    from shearer_doe.signals.checks import ProcessingSpec
+    from shearer_doe.signals.metrics import MetricSettings
+
+    runs = plan.table["run"].tolist()
+    chans = tuple(ChannelMap(f"{b}_{a}", b, a, 1.0, unit="m/s^2") for b in BOOTS for a in "xyz")
+    # the simulator already cut its start-up transient (simulation.discard_s)
+    ds = DatasetSpec(
+        Path(recordings),
+        {r: f"run{r:02d}.h5" for r in runs},
+        chans,
+        processing or ProcessingSpec(min_duration_s=0.1),
+        metrics or MetricSettings(),
+    )
+    rows, bad, notes = [], [], {}
+    for run in runs:
+        try:
+            run_rows, notes[run] = ingest_run(run, ds)
+            rows += run_rows
+        except (RecordingFormatError, InvalidParameterError) as exc:
+            bad.append({"run": run, "file": ds.files[run], "reason": str(exc)})
+    long = pd.DataFrame(
+        rows,
+        columns=[
+            "run",
+            "boot",
+            "axis",
+            "metric",
+            "value",
+            "unit",
+            "t0_s",
+            "t1_s",
+            "source",
+            "sha256",
+            "settings",
+        ],
+    )
+    return IngestResult(
+        plan, long, _wide(long, plan), pd.DataFrame(bad, columns=["run", "file", "reason"]), notes
+    )

@@ -27,6 +27,7 @@ ALLOWED = {
         "synthetic",
     },
     "ingest": {"errors", "design", "signals", "io"},
+    "simulation_runs": {"errors", "design", "dynamics", "io"},
     "synthetic": {"errors", "design", "signals", "io"},
     "cli": None,  # top layer: anything
     "__main__": {"cli"},

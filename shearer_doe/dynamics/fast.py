@@ -329,14 +329,18 @@ def _run(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
 
 
 def integrate_rk4(model: Model, y0, *, dt_s: float, duration_s: float, sample_dt_s: float):
-    """Fixed-step RK4 from t = 0; samples every ``sample_dt_s`` (a multiple of ``dt_s``).
+    """Fixed-step RK4 from t = 0; samples every ``sample_dt_s``.
+
+    The step actually used is ``sample_dt_s / ceil(sample_dt_s / dt_s)`` (never larger than
+    ``dt_s``), so that samples fall exactly on steps.
 
     Returns
     -------
     (t, acc (n, 12), diag (n, 10), vx (n, 4), steps_done, steps_planned)
     """
     pk = pack(model)
-    every = max(round(sample_dt_s / dt_s), 1)
+    every = max(math.ceil(sample_dt_s / dt_s - 1e-9), 1)
+    dt_s = sample_dt_s / every  # the step divides the sampling interval exactly (<= dt_s)
     n_steps = round(duration_s / dt_s)
     n_out = (n_steps + every - 1) // every
     acc = np.zeros((n_out, 12))

@@ -51,7 +51,7 @@ class SimSettings:
     discard_s: float = 0.5
     fs_out_hz: float = 2000.0
     method: str = "rk4"
-    dt_s: float = 1e-5
+    dt_s: float = 5e-6
     rtol: float = 1e-5
     atol: float = 1e-9
     max_step_s: float = 2e-4

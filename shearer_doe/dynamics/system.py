@@ -141,7 +141,12 @@ def build_model(params, *, duration_s: float, seed: int, ramp_s: float = 0.3) ->
     gravity = g * np.array(
         [-math.sin(alpha), -math.cos(alpha) * math.cos(beta), math.cos(alpha) * math.sin(beta)]
     )
-    rail_lateral = boots[:, 2] + boots[:, 0] * math.sin(gamma)  # swing: twist of the rack
+    # swing: the twist between body and rack closes the lateral gap at each guiding boot,
+    # front and rear on opposite flanks; the closure x_k sin(γ) is limited to the clearance
+    # (the snaked conveyor takes up the rest) [R]
+    c_l = p["boot"]["clearance_lateral_m"]
+    closure = np.clip(boots[:, 0] * math.sin(gamma), -c_l, c_l)
+    rail_lateral = boots[:, 2] + closure
     mu_s, mu_k = three_body_mu(p)
     friction = friction_law(p, mu_static=mu_s, mu_coulomb=mu_k)
     drum_mean, t, xi = _drum_loads(p, duration_s, rng)

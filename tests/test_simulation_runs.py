@@ -1,0 +1,93 @@
+"""`simulate` and `run` end to end on short runs: recordings, resume, seeds, failures."""
+
+import json
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pandas as pd
+import pytest
+
+from shearer_doe.cli import main
+from shearer_doe.simulation_runs import run_seed, simulate_experiment
+
+ROOT = Path(__file__).resolve().parents[1]
+THESIS = ROOT / "experiments" / "thesis-l16" / "experiment.toml"
+
+
+def test_simulate_writes_recordings_and_resumes(tmp_path, capsys):
+    out = tmp_path / "sim"
+    assert (
+        main(
+            [
+                "simulate",
+                str(THESIS),
+                "-o",
+                str(out),
+                "--runs",
+                "1,13",
+                "--duration-s",
+                "1.15",
+                "--workers",
+                "2",
+            ]
+        )
+        == 0
+    )
+    first = capsys.readouterr().out
+    assert "simulated runs [1, 13]" in first
+    path = out / "recordings" / "run13.h5"
+    with h5py.File(path, "r") as f:
+        names = set(f["channels"])
+        assert {"front_guide_x", "rear_flat_z", "normal_front_guide", "mesh_front"} <= names
+        assert f["channels"]["front_guide_y"].attrs["fs_hz"] == 2000.0
+        assert f["channels"]["front_guide_y"].attrs["unit"] == "m/s^2"
+        assert f["channels"]["front_guide_y"].shape == (300,)
+        params = json.loads(f.attrs["parameters"])
+        assert params["condition"]["swing_deg"] == 4.0  # run 13 is oblique cutting
+        assert f.attrs["seed"] == run_seed(20200628, 13)
+        data = f["channels"]["front_guide_y"][()]
+    assert np.all(np.isfinite(data)) and np.std(data) > 0
+    mtime = path.stat().st_mtime_ns
+    assert (
+        main(["simulate", str(THESIS), "-o", str(out), "--runs", "1,13", "--duration-s", "1.15"])
+        == 0
+    )
+    assert "unchanged and skipped: [1, 13]" in capsys.readouterr().out
+    assert path.stat().st_mtime_ns == mtime  # not redone
+    assert not list((out / "recordings").glob(".*.tmp"))
+
+
+def test_results_do_not_depend_on_worker_count(tmp_path):
+    a = simulate_experiment(
+        THESIS, tmp_path / "a", runs=[2], duration_s=1.1, workers=1, progress=False
+    )
+    b = simulate_experiment(
+        THESIS, tmp_path / "b", runs=[2], duration_s=1.1, workers=2, progress=False
+    )
+    assert a["written"] == b["written"] == [2]
+    with (
+        h5py.File(tmp_path / "a/recordings/run02.h5") as fa,
+        h5py.File(tmp_path / "b/recordings/run02.h5") as fb,
+    ):
+        np.testing.assert_array_equal(
+            fa["channels/rear_guide_z"][()], fb["channels/rear_guide_z"][()]
+        )
+
+
+def test_bad_runs_option_and_missing_model(tmp_path, capsys):
+    assert main(["simulate", str(THESIS), "-o", str(tmp_path / "o"), "--runs", "99"]) == 2
+    assert "--runs" in capsys.readouterr().err
+    exp = tmp_path / "e.toml"
+    exp.write_text('name = "x"\n[[factors]]\nname = "A"\nlevels = [1, 2]\n')
+    assert main(["simulate", str(exp), "-o", str(tmp_path / "o2")]) == 2
+    assert "`model`" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_run_whole_thesis_plan(tmp_path):
+    out = tmp_path / "run"
+    assert main(["run", str(THESIS), "-o", str(out), "--duration-s", "1.5"]) == 0
+    wide = pd.read_csv(out / "responses.csv")
+    assert len(wide) == 16 and "rms_front_guide_y" in wide
+    assert (out / "analysis" / "index.html").is_file()
