@@ -23,7 +23,8 @@ demo: $(STAMP)
 	$(BIN)/shearer-doe ingest $(DEMO)/lab-example/experiment.toml -o $(DEMO)/ingest
 	$(BIN)/shearer-doe analyze --plan $(DEMO)/ingest/plan.csv --responses $(DEMO)/ingest/responses.csv \
 	    --response $(DEMO_RESPONSES) --pool ms-below-error -o $(DEMO)/analysis
-	@echo "open $(DEMO)/analysis/index.html"
+	$(BIN)/shearer-doe run experiments/thesis-l16/experiment.toml -o $(DEMO)/simulated --duration-s 2.0
+	@echo "open $(DEMO)/analysis/index.html (lab path) and $(DEMO)/simulated/analysis/index.html (model)"
 
 test: $(STAMP)
 	$(BIN)/python -m ruff check shearer_doe tests benchmarks

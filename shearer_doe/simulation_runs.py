@@ -50,6 +50,7 @@ def run_seed(experiment_seed: int, run: int) -> int:
 def simulation_settings(spec, *, duration_s: float | None = None) -> SimSettings:
     """The ``[simulation]`` table as :class:`SimSettings` (unknown keys are errors)."""
     raw = dict(spec.simulation)
+    raw.pop("common_random_numbers", None)
     unknown = sorted(set(raw) - set(SIM_KEYS))
     if unknown:
         raise ConfigError(
@@ -171,7 +172,9 @@ def _jobs(plan: Plan, path: str | Path, outdir: Path, runs, duration_s) -> list[
         except InvalidParameterError as exc:
             raise ConfigError(f"{path}: run {run}: {exc}") from None
         tree = {sec: dict(v) for sec, v in params.items()}
-        seed = run_seed(spec.seed, int(run))
+        # one-factor sweeps compare levels on the same excitation realisation when asked to
+        common = bool(spec.simulation.get("common_random_numbers", False))
+        seed = run_seed(spec.seed, 0 if common else int(run))
         jobs.append(
             RunJob(
                 int(run),
