@@ -8,7 +8,6 @@ closing note of the session reports which hold.
 
 from pathlib import Path
 
-import numpy as np
 import pytest
 from scipy.stats import spearmanr
 
