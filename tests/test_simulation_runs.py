@@ -91,3 +91,35 @@ def test_run_whole_thesis_plan(tmp_path):
     wide = pd.read_csv(out / "responses.csv")
     assert len(wide) == 16 and "rms_front_guide_y" in wide
     assert (out / "analysis" / "index.html").is_file()
+
+
+def test_dask_scheduler_gives_the_same_recordings(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        assert (
+            main(
+                [
+                    "simulate",
+                    str(THESIS),
+                    "-o",
+                    str(tmp_path / "d"),
+                    "--runs",
+                    "2",
+                    "--duration-s",
+                    "1.1",
+                    "--scheduler",
+                    cluster.scheduler_address,
+                ]
+            )
+            == 0
+        )
+    simulate_experiment(THESIS, tmp_path / "p", runs=[2], duration_s=1.1, workers=1, progress=False)
+    with (
+        h5py.File(tmp_path / "d/recordings/run02.h5") as fd,
+        h5py.File(tmp_path / "p/recordings/run02.h5") as fp,
+    ):
+        np.testing.assert_array_equal(
+            fd["channels/front_flat_z"][()], fp["channels/front_flat_z"][()]
+        )
