@@ -197,6 +197,38 @@ def _wide(long: pd.DataFrame, plan: Plan) -> pd.DataFrame:
     return plan.table[["run", *factors]].merge(wide, on="run", how="inner")
 
 
+LONG_COLUMNS = (
+    "run",
+    "boot",
+    "axis",
+    "metric",
+    "value",
+    "unit",
+    "t0_s",
+    "t1_s",
+    "source",
+    "sha256",
+    "settings",
+)
+
+
+def _ingest_runs(plan: Plan, runs: list[int], ds: DatasetSpec) -> IngestResult:
+    """Every run through :func:`ingest_run`; a failing run becomes a bad run with its reason."""
+    rows, bad, notes = [], [], {}
+    for run in runs:
+        if run not in ds.files:
+            bad.append({"run": run, "file": "", "reason": "no recording listed for this run"})
+            continue
+        try:
+            run_rows, notes[run] = ingest_run(run, ds)
+            rows += run_rows
+        except (RecordingFormatError, InvalidParameterError) as exc:
+            bad.append({"run": run, "file": ds.files[run], "reason": str(exc)})
+    long = pd.DataFrame(rows, columns=list(LONG_COLUMNS))
+    bad_runs = pd.DataFrame(bad, columns=["run", "file", "reason"])
+    return IngestResult(plan, long, _wide(long, plan), bad_runs, notes)
+
+
 def ingest_experiment(path: str | Path) -> IngestResult:
     """Ingest every run of an experiment's lab dataset.
 
@@ -209,34 +241,7 @@ def ingest_experiment(path: str | Path) -> IngestResult:
     plan = make_plan(spec)
     runs = plan.table["run"].tolist()
     ds = load_dataset(spec, runs)
-    rows, bad, notes = [], [], {}
-    for run in runs:
-        if run not in ds.files:
-            bad.append({"run": run, "file": "", "reason": "no recording listed for this run"})
-            continue
-        try:
-            run_rows, notes[run] = ingest_run(run, ds)
-            rows += run_rows
-        except (RecordingFormatError, InvalidParameterError) as exc:
-            bad.append({"run": run, "file": ds.files[run], "reason": str(exc)})
-    long = pd.DataFrame(
-        rows,
-        columns=[
-            "run",
-            "boot",
-            "axis",
-            "metric",
-            "value",
-            "unit",
-            "t0_s",
-            "t1_s",
-            "source",
-            "sha256",
-            "settings",
-        ],
-    )
-    bad_runs = pd.DataFrame(bad, columns=["run", "file", "reason"])
-    return IngestResult(plan, long, _wide(long, plan), bad_runs, notes)
+    return _ingest_runs(plan, runs, ds)
 
 
 def responses_from_recordings(
@@ -258,29 +263,4 @@ def responses_from_recordings(
         processing or ProcessingSpec(min_duration_s=0.1),
         metrics or MetricSettings(),
     )
-    rows, bad, notes = [], [], {}
-    for run in runs:
-        try:
-            run_rows, notes[run] = ingest_run(run, ds)
-            rows += run_rows
-        except (RecordingFormatError, InvalidParameterError) as exc:
-            bad.append({"run": run, "file": ds.files[run], "reason": str(exc)})
-    long = pd.DataFrame(
-        rows,
-        columns=[
-            "run",
-            "boot",
-            "axis",
-            "metric",
-            "value",
-            "unit",
-            "t0_s",
-            "t1_s",
-            "source",
-            "sha256",
-            "settings",
-        ],
-    )
-    return IngestResult(
-        plan, long, _wide(long, plan), pd.DataFrame(bad, columns=["run", "file", "reason"]), notes
-    )
+    return _ingest_runs(plan, runs, ds)

@@ -14,7 +14,7 @@ from numba import njit
 
 from shearer_doe.dynamics.system import N_Q, Model
 
-__all__ = ["integrate_rk4", "pack", "rhs_fast"]
+__all__ = ["integrate_rk4", "pack", "rhs_args", "rhs_callable", "rhs_fast"]
 
 # indices into the packed parameter vector
 (
@@ -133,6 +133,38 @@ def pack(model: Model) -> dict:
         "rail_y": model.rail_y.copy(),
         "rail_lat": model.rail_lateral.copy(),
     }
+
+
+def rhs_args(model: Model) -> tuple:
+    """The array arguments of :func:`rhs_fast`, in order, for one model."""
+    pk = pack(model)
+    return (
+        pk["par"],
+        pk["masses"],
+        pk["gravity_force"],
+        pk["boots"],
+        pk["wheels"],
+        pk["drums"],
+        pk["drum_mean"],
+        pk["drum_xi"],
+        pk["rail_y"],
+        pk["rail_lat"],
+    )
+
+
+def rhs_callable(model: Model):
+    """``f(t, y) -> dy/dt`` on the compiled right-hand side, for ``solve_ivp``; ``f.diag``
+    holds the contact/friction/mesh forces of the last call."""
+    args = rhs_args(model)
+    diag = np.zeros(10)
+
+    def f(t, y):
+        out = np.empty(y.size)
+        rhs_fast(t, y, *args, out, diag)
+        return out
+
+    f.diag = diag
+    return f
 
 
 @njit(cache=True)
@@ -338,7 +370,6 @@ def integrate_rk4(model: Model, y0, *, dt_s: float, duration_s: float, sample_dt
     -------
     (t, acc (n, 12), diag (n, 10), vx (n, 4), steps_done, steps_planned)
     """
-    pk = pack(model)
     every = max(math.ceil(sample_dt_s / dt_s - 1e-9), 1)
     dt_s = sample_dt_s / every  # the step divides the sampling interval exactly (<= dt_s)
     n_steps = round(duration_s / dt_s)
@@ -346,18 +377,7 @@ def integrate_rk4(model: Model, y0, *, dt_s: float, duration_s: float, sample_dt
     acc = np.zeros((n_out, 12))
     diag = np.zeros((n_out, 10))
     vx = np.zeros((n_out, 4))
-    args = (
-        pk["par"],
-        pk["masses"],
-        pk["gravity_force"],
-        pk["boots"],
-        pk["wheels"],
-        pk["drums"],
-        pk["drum_mean"],
-        pk["drum_xi"],
-        pk["rail_y"],
-        pk["rail_lat"],
-    )
+    args = rhs_args(model)
     _, done = _run(np.asarray(y0, dtype=np.float64), dt_s, n_steps, every, args, acc, diag, vx)
     t = np.arange(n_out) * every * dt_s
     return t, acc, diag, vx, int(done), n_steps

@@ -105,27 +105,10 @@ def _channels(acc: NDArray, diag: NDArray, vx: NDArray) -> dict[str, NDArray]:
 
 def _solve_ivp(model, s: SimSettings, t_grid: NDArray):
     """A scipy method on the compiled right-hand side; outputs at ``t_grid``."""
-    from shearer_doe.dynamics.fast import pack, rhs_fast
+    from shearer_doe.dynamics.fast import rhs_callable
 
-    pk = pack(model)
-    args = (
-        pk["par"],
-        pk["masses"],
-        pk["gravity_force"],
-        pk["boots"],
-        pk["wheels"],
-        pk["drums"],
-        pk["drum_mean"],
-        pk["drum_xi"],
-        pk["rail_y"],
-        pk["rail_lat"],
-    )
-    diag = np.zeros(10)
-
-    def f(t, y):
-        out = np.empty(y.size)
-        rhs_fast(t, y, *args, out, diag)
-        return out
+    f = rhs_callable(model)
+    diag = f.diag
 
     sol = solve_ivp(
         f,
