@@ -170,11 +170,16 @@ def _example(args: argparse.Namespace) -> int:
     from shearer_doe.synthetic import write_example_dataset
 
     path = write_example_dataset(
-        args.experiment, args.output, fmt=args.format, fs_hz=args.fs_hz, duration_s=args.duration_s
+        args.experiment,
+        args.output,
+        fmt=args.format,
+        fs_hz=args.fs_hz,
+        duration_s=args.duration_s,
+        source=args.source,
     )
     print(
         f"wrote {path} and its recordings in {path.parent / 'lab'} ({args.format}, volts, "
-        f"sensitivity 100 mV/g; synthetic stand-in signals, not the walking-unit model)"
+        f"sensitivity 100 mV/g; signals from the {args.source} source)"
     )
     print(f"next: shearer-doe ingest {path} -o {path.parent / 'ingest'}")
     return 0
@@ -203,6 +208,12 @@ def add_lab_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--format", choices=("tdms", "uff", "csv"), default="tdms")
     p.add_argument("--fs-hz", type=float, default=2000.0)
     p.add_argument("--duration-s", type=float, default=6.0)
+    p.add_argument(
+        "--source",
+        choices=("synthetic", "simulation"),
+        default="synthetic",
+        help="synthetic stand-in (fast) or the walking-unit model",
+    )
     p.set_defaults(func=_example)
 
 

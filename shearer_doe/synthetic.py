@@ -157,14 +157,14 @@ def _file_name(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9]+", "", name.title())
 
 
-def _lab_toml(fmt: str, fs_hz: float) -> str:
+def _lab_toml(fmt: str, fs_hz: float, discard_s: float = 0.5) -> str:
     lines = [
         "[lab]",
         'folder = "lab"',
         f'pattern = "run{{run:02d}}.{fmt}"',
         "",
         "[lab.processing]",
-        "discard_s = 0.5",
+        f"discard_s = {discard_s}",
         'window = "running-rms"',
         "tolerance = 0.25",
         "min_duration_s = 1.0",
@@ -196,6 +196,29 @@ def _without_lab(text: str) -> str:
     return "\n".join(out).rstrip() + "\n"
 
 
+def _simulated(spec, overrides: dict, run: int, fs_hz: float, duration_s: float) -> dict:
+    """The 12 boot accelerations of one run simulated on the model (m/s²)."""
+    from dataclasses import replace
+
+    from shearer_doe.dynamics.params import with_overrides
+    from shearer_doe.dynamics.simulate import simulate
+    from shearer_doe.io.model_files import read_parameters
+    from shearer_doe.simulation_runs import run_seed, simulation_settings
+
+    if not spec.model:
+        from shearer_doe.errors import ConfigError
+
+        raise ConfigError(f"{spec.source}: `model` must name a parameter file for simulation.")
+    base = simulation_settings(spec)
+    settings = replace(base, fs_out_hz=fs_hz, duration_s=base.discard_s + duration_s)
+    result = simulate(
+        with_overrides(read_parameters(spec.model), overrides),
+        settings,
+        seed=run_seed(spec.seed, run),
+    )
+    return {f"{b}_{a}": result.channels[f"{b}_{a}"] for b in _BOOTS for a in "xyz"}
+
+
 def write_example_dataset(
     experiment: str | Path,
     outdir: str | Path,
@@ -203,8 +226,14 @@ def write_example_dataset(
     fmt: str = "tdms",
     fs_hz: float = 2000.0,
     duration_s: float = 6.0,
+    source: str = "synthetic",
 ) -> Path:
     """Write ``outdir/experiment.toml`` and ``outdir/lab/run<NN>.<fmt>`` for every plan run.
+
+    ``source="synthetic"`` uses :func:`boot_signals`; ``source="simulation"`` runs every plan
+    row on the walking-unit model (its ``[simulation]`` settings, ``duration_s`` of output after
+    the discarded start-up, output rate ``fs_hz``) and writes its boot accelerations as the lab
+    would record them.
 
     Returns
     -------
@@ -220,10 +249,17 @@ def write_example_dataset(
     plan = make_plan(spec)
     lab = outdir / "lab"
     lab.mkdir(parents=True, exist_ok=True)
+    if source not in ("synthetic", "simulation"):
+        from shearer_doe.errors import ConfigError
+
+        raise ConfigError(f"`--source` must be synthetic or simulation; got {source!r}.")
     for _, row in plan.table.iterrows():
         run = int(row["run"])
         rng = np.random.default_rng(np.random.SeedSequence([spec.seed, run]))
-        acc = boot_signals(plan.settings(run), fs_hz=fs_hz, duration_s=duration_s, rng=rng)
+        if source == "synthetic":
+            acc = boot_signals(plan.settings(run), fs_hz=fs_hz, duration_s=duration_s, rng=rng)
+        else:
+            acc = _simulated(spec, plan.settings(run), run, fs_hz, duration_s)
         volts = {_file_name(k): _volts(v, rng) for k, v in acc.items()}
         _WRITERS[fmt](lab / f"run{run:02d}.{fmt}", volts, fs_hz)
     text = _without_lab(experiment.read_text(encoding="utf-8"))
@@ -231,5 +267,7 @@ def write_example_dataset(
         text = re.sub(r"(?m)^model\s*=.*$", f'model = "{Path(spec.model).as_posix()}"', text)
     target = outdir / "experiment.toml"
     with atomic_path(target) as tmp:
-        tmp.write_text(text + "\n" + _lab_toml(fmt, fs_hz), encoding="utf-8")
+        # simulated recordings already start after the model's start-up transient
+        discard = 0.0 if source == "simulation" else 0.5
+        tmp.write_text(text + "\n" + _lab_toml(fmt, fs_hz, discard), encoding="utf-8")
     return target

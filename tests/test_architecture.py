@@ -28,7 +28,7 @@ ALLOWED = {
     },
     "ingest": {"errors", "design", "signals", "io"},
     "simulation_runs": {"errors", "design", "dynamics", "io"},
-    "synthetic": {"errors", "design", "signals", "io"},
+    "synthetic": {"errors", "design", "signals", "dynamics", "io", "simulation_runs"},
     "cli": None,  # top layer: anything
     "__main__": {"cli"},
     "__init__": set(),

@@ -164,3 +164,18 @@ def test_band_and_third_octave_responses_for_spectral_ranking(tmp_path):
     total = row[row.metric == "rms_ac"]["value"].item()
     assert np.sqrt(np.sum(oct3**2)) <= total * 1.0001
     assert np.sqrt(np.sum(oct3**2)) > 0.9 * total
+
+
+@pytest.mark.slow
+def test_example_dataset_from_simulation_through_ingest(tmp_path):
+    exp = write_example_dataset(THESIS, tmp_path, fmt="uff", duration_s=1.2, source="simulation")
+    r = ingest_experiment(exp)
+    assert r.bad_runs.empty, r.bad_runs
+    assert len(r.wide) == 16
+    # the model's boots vibrate far more when a drum cuts than when the machine only walks
+    walking = r.wide["excitation"] == "walking"
+    assert (r.wide["rms_front_guide_y"] > 0).all()
+    assert (
+        r.wide.loc[walking, "rms_front_guide_y"].max()
+        < r.wide.loc[~walking, "rms_front_guide_y"].min()
+    )
