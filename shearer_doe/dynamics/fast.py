@@ -231,45 +231,60 @@ def rhs_fast(
     out,
     diag,
 ):
-    """dy/dt into ``out``; ``diag`` gets [normal(4), friction(4), mesh(2)]."""
-    q = y[:N_Q]
-    v = y[N_Q : 2 * N_Q]
-    gen = gforce.copy()
-    r0 = q[0:3]
-    phi = q[3:6]
-    v0 = v[0:3]
-    w0 = v[3:6]
-    fb = np.zeros(3)
-    mb = np.zeros(3)
+    """dy/dt into ``out``; ``diag`` gets [normal(4), friction(4), mesh(2)].
+
+    Allocation-free scalar code: the same equations as
+    :func:`shearer_doe.dynamics.system.forces` (a test compares them at random states).
+    """
+    x0, y0, z0, px, py, pz = y[0], y[1], y[2], y[3], y[4], y[5]
+    vx0, vy0, vz0 = y[N_Q], y[N_Q + 1], y[N_Q + 2]
+    wx, wy, wz = y[N_Q + 3], y[N_Q + 4], y[N_Q + 5]
+    for k in range(N_Q):
+        out[N_Q + k] = gforce[k]  # generalised forces accumulate here, divided at the end
+        out[k] = y[N_Q + k]
+    fbx = fby = fbz = 0.0
+    mbx = mby = mbz = 0.0
+    kc, cc = par[K_C], par[C_C]
     for i in range(4):
-        pt = boots_p[i]
-        a = pt + r0 + _cross(phi, pt)
-        ad = v0 + _cross(w0, pt)
-        rb = q[6 + 3 * i : 9 + 3 * i]
-        vb = v[6 + 3 * i : 9 + 3 * i]
-        fc = par[K_C] * (a - rb) + par[C_C] * (ad - vb)
-        fboot = fc.copy()
-        fb -= fc
-        mb += _cross(pt, -fc)
-        yr = par[Y_RAIL] + _interp(par[RAIL_X0], par[RAIL_DX], rail_y, rb[0])
-        n_top = _contact(yr - rb[1], -vb[1], par[K_V], par[CHI_V], par[N_EXP])
-        fboot[1] += n_top
+        ptx, pty, ptz = boots_p[i, 0], boots_p[i, 1], boots_p[i, 2]
+        ax = ptx + x0 + (py * ptz - pz * pty)
+        ay = pty + y0 + (pz * ptx - px * ptz)
+        az = ptz + z0 + (px * pty - py * ptx)
+        adx = vx0 + (wy * ptz - wz * pty)
+        ady = vy0 + (wz * ptx - wx * ptz)
+        adz = vz0 + (wx * pty - wy * ptx)
+        j = 6 + 3 * i
+        rbx, rby, rbz = y[j], y[j + 1], y[j + 2]
+        vbx, vby, vbz = y[N_Q + j], y[N_Q + j + 1], y[N_Q + j + 2]
+        fcx = kc * (ax - rbx) + cc * (adx - vbx)
+        fcy = kc * (ay - rby) + cc * (ady - vby)
+        fcz = kc * (az - rbz) + cc * (adz - vbz)
+        fbx -= fcx
+        fby -= fcy
+        fbz -= fcz
+        mbx += pty * (-fcz) - ptz * (-fcy)
+        mby += ptz * (-fcx) - ptx * (-fcz)
+        mbz += ptx * (-fcy) - pty * (-fcx)
+        yr = par[Y_RAIL] + _interp(par[RAIL_X0], par[RAIL_DX], rail_y, rbx)
+        n_top = _contact(yr - rby, -vby, par[K_V], par[CHI_V], par[N_EXP])
+        fy_extra = n_top
+        fz_extra = 0.0
         total = n_top
         if i < 2:
-            n_hook = _contact(rb[1] - yr - par[CLR_V], vb[1], par[K_V], par[CHI_V], par[N_EXP])
+            n_hook = _contact(rby - yr - par[CLR_V], vby, par[K_V], par[CHI_V], par[N_EXP])
             zr = rail_lat[i]
-            n_goaf = _contact(rb[2] - zr - par[CLR_L], vb[2], par[K_L], par[CHI_L], par[N_EXP])
-            n_face = _contact(zr - rb[2] - par[CLR_L], -vb[2], par[K_L], par[CHI_L], par[N_EXP])
-            fboot[1] -= n_hook
-            fboot[2] += n_face - n_goaf
+            n_goaf = _contact(rbz - zr - par[CLR_L], vbz, par[K_L], par[CHI_L], par[N_EXP])
+            n_face = _contact(zr - rbz - par[CLR_L], -vbz, par[K_L], par[CHI_L], par[N_EXP])
+            fy_extra -= n_hook
+            fz_extra += n_face - n_goaf
             total += n_hook + n_goaf + n_face
-        ff, zd = _friction(par, vb[0], total, y[2 * N_Q + i])
-        fboot[0] += ff
+        ff, zd = _friction(par, vbx, total, y[2 * N_Q + i])
         diag[i] = total
         diag[4 + i] = ff
         out[2 * N_Q + i] = zd if par[LAW] == 2.0 else 0.0
-        for k in range(3):
-            gen[6 + 3 * i + k] += fboot[k]
+        out[N_Q + j] += fcx + ff
+        out[N_Q + j + 1] += fcy + fy_extra
+        out[N_Q + j + 2] += fcz + fz_extra
     rs = par[RAMP]
     if t >= rs:
         ramp = 1.0
@@ -282,46 +297,66 @@ def rhs_fast(
     ca, sa = math.cos(par[ALPHA_P]), math.sin(par[ALPHA_P])
     b = par[BACKLASH]
     sm = max(b / 20, 1e-12)
-    for j in range(2):
-        pt = wheels_p[j]
-        a = pt + r0 + _cross(phi, pt)
-        ad = v0 + _cross(w0, pt)
-        x, yw, th = q[18 + 3 * j], q[19 + 3 * j], q[20 + 3 * j]
-        vx, vy, vth = v[18 + 3 * j], v[19 + 3 * j], v[20 + 3 * j]
-        fbx = par[K_B] * (a[0] - x) + par[C_B] * (ad[0] - vx)
-        fby = par[K_B] * (a[1] - yw) + par[C_B] * (ad[1] - vy)
-        fvec = np.array([fbx, fby, 0.0])
-        fb -= fvec
-        mb += _cross(pt, -fvec)
-        xt = x - pt[0]
+    duty = par[EPS] - 1
+    for jw in range(2):
+        ptx, pty, ptz = wheels_p[jw, 0], wheels_p[jw, 1], wheels_p[jw, 2]
+        ax = ptx + x0 + (py * ptz - pz * pty)
+        ay = pty + y0 + (pz * ptx - px * ptz)
+        adx = vx0 + (wy * ptz - wz * pty)
+        ady = vy0 + (wz * ptx - wx * ptz)
+        j = 18 + 3 * jw
+        x, yw, th = y[j], y[j + 1], y[j + 2]
+        vx, vy, vth = y[N_Q + j], y[N_Q + j + 1], y[N_Q + j + 2]
+        fwx = par[K_B] * (ax - x) + par[C_B] * (adx - vx)
+        fwy = par[K_B] * (ay - yw) + par[C_B] * (ady - vy)
+        fbx -= fwx
+        fby -= fwy
+        mbx += pty * 0.0 - ptz * (-fwy)
+        mby += ptz * (-fwx) - ptx * 0.0
+        mbz += ptx * (-fwy) - pty * (-fwx)
+        xt = x - ptx
         err = par[E_P] * math.sin(2 * math.pi * xt / par[PITCH])
-        delta = par[R_P] * th - xt * ca - (yw - pt[1]) * sa - err
+        delta = par[R_P] * th - xt * ca - (yw - pty) * sa - err
         ddot = par[R_P] * vth - vx * ca - vy * sa
         km = par[EPS] * par[K1]
-        duty = par[EPS] - 1
         ph = 2 * math.pi * xt / par[PITCH]
+        # Fourier series of the single/double-pair square wave; cos(n ph) and sin(n pi duty)
+        # by the Chebyshev recurrences (two trig calls instead of 2 x harmonics)
+        c1, s1 = math.cos(ph), math.sin(math.pi * duty)
+        cd = math.cos(math.pi * duty)
+        c_prev, c_n = 1.0, c1
+        s_prev, s_n = 0.0, s1
         for n in range(1, int(par[HARM]) + 1):
-            km += par[K1] * 2 * math.sin(math.pi * n * duty) / (math.pi * n) * math.cos(n * ph)
+            km += par[K1] * 2 * s_n / (math.pi * n) * c_n
+            c_prev, c_n = c_n, 2 * c1 * c_n - c_prev
+            s_prev, s_n = s_n, 2 * cd * s_n - s_prev
         engaged = 0.5 * (1 + math.tanh((abs(delta) - b) / sm))
         cm = 2 * par[ZETA_M] * math.sqrt(km * par[M_W])
         dz = sm * (_softplus((delta - b) / sm) - _softplus((-delta - b) / sm))
         fm = km * dz + cm * ddot * engaged
-        diag[8 + j] = fm
+        diag[8 + jw] = fm
         torque = par[K_T] * (theta_cmd - th) + par[C_T] * (omega_cmd - vth)
-        gen[18 + 3 * j] += fbx + fm * ca
-        gen[19 + 3 * j] += fby + fm * sa
-        gen[20 + 3 * j] += torque - par[R_P] * fm
+        out[N_Q + j] += fwx + fm * ca
+        out[N_Q + j + 1] += fwy + fm * sa
+        out[N_Q + j + 2] += torque - par[R_P] * fm
     for d in range(2):
-        xi = _interp(0.0, par[DRUM_DT], drum_xi[d], t)
-        fd = drum_mean[d] * (1 + xi) * ramp
-        fb += fd
-        mb += _cross(drums_p[d], fd)
-    for k in range(3):
-        gen[k] += fb[k]
-        gen[3 + k] += mb[k]
+        scale = (1 + _interp(0.0, par[DRUM_DT], drum_xi[d], t)) * ramp
+        fdx, fdy, fdz = drum_mean[d, 0] * scale, drum_mean[d, 1] * scale, drum_mean[d, 2] * scale
+        dx, dy, dzz = drums_p[d, 0], drums_p[d, 1], drums_p[d, 2]
+        fbx += fdx
+        fby += fdy
+        fbz += fdz
+        mbx += dy * fdz - dzz * fdy
+        mby += dzz * fdx - dx * fdz
+        mbz += dx * fdy - dy * fdx
+    out[N_Q] += fbx
+    out[N_Q + 1] += fby
+    out[N_Q + 2] += fbz
+    out[N_Q + 3] += mbx
+    out[N_Q + 4] += mby
+    out[N_Q + 5] += mbz
     for k in range(N_Q):
-        out[k] = v[k]
-        out[N_Q + k] = gen[k] / masses[k]
+        out[N_Q + k] /= masses[k]
 
 
 @njit(cache=True)
