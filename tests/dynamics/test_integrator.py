@@ -176,3 +176,44 @@ def test_energy_is_conserved_with_damping_and_friction_off():
     e = np.array([_energy(m, sol.y[:, k]) for k in range(0, sol.y.shape[1], 50)])
     ke0 = 0.5 * np.sum(m.masses * y0[N_Q : 2 * N_Q] ** 2)
     assert np.max(np.abs(e - e[0])) < 1e-4 * ke0
+
+
+def test_body_bounce_decays_at_the_closed_form_rate():
+    """Damped decay: connection damping only; the bounce envelope decays as exp(-σ t), σ the
+    real part of the lowest eigenvalue of the damped 5-DOF chain."""
+    p = with_overrides(_conservative(MODEL), {"boot.connection_damping_n_s_per_m": 2000.0})
+    m = build_model(p, duration_s=0.3, seed=0)
+    kc = p["boot"]["connection_stiffness_n_per_m"]
+    kv = p["boot"]["contact_stiffness_vertical_n_per_m"]
+    cc = p["boot"]["connection_damping_n_s_per_m"]
+    mass = p["body"]["mass_kg"] + 2 * p["mesh"]["wheel_mass_kg"]
+    mb = np.array([p["boot"]["guide_mass_kg"]] * 2 + [p["boot"]["flat_mass_kg"]] * 2)
+    g = p["operation"]["gravity_m_s2"]
+    k_s = kc * kv / (kc + kv)
+    y0 = initial_state(m)
+    y0[1] = -mass * g / (4 * k_s) - 5e-7
+    y0[7:18:3] += -(mass * g / 4 + mb * g) / kv
+    y0[19:24:3] += -mass * g / (4 * k_s)
+    _, _, diag, _, done, planned = integrate_rk4(m, y0, dt_s=5e-6, duration_s=0.3, sample_dt_s=5e-5)
+    assert done == planned
+    from scipy.optimize import curve_fit
+
+    total = diag[:, :4].sum(axis=1)
+    t = np.arange(total.size) * 5e-5
+    keep = t > 0.005
+
+    def ringdown(tt, amp, sigma, f_hz, phase, offset):
+        return amp * np.exp(-sigma * tt) * np.cos(2 * np.pi * f_hz * tt + phase) + offset
+
+    guess = (np.ptp(total[keep]) / 2, 10.0, 212.0, 0.0, total[-1000:].mean())
+    popt, _ = curve_fit(ringdown, t[keep], total[keep], p0=guess, maxfev=20000)
+    sigma_measured = popt[1]
+    stiff = np.diag([4 * kc] + [kc + kv] * 4)
+    stiff[0, 1:] = stiff[1:, 0] = -kc
+    damp = np.diag([4 * cc] + [cc] * 4)
+    damp[0, 1:] = damp[1:, 0] = -cc
+    minv = np.diag(1 / np.array([mass, *mb]))
+    a = np.block([[np.zeros((5, 5)), np.eye(5)], [-minv @ stiff, -minv @ damp]])
+    ev = np.linalg.eigvals(a)
+    slow = ev[np.argmin(np.abs(ev.imag - 2 * np.pi * 212) + 1e9 * (ev.imag <= 0))]
+    assert sigma_measured == pytest.approx(-slow.real, rel=0.1)
