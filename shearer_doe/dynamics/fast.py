@@ -265,14 +265,14 @@ def rhs_fast(
         mbx += pty * (-fcz) - ptz * (-fcy)
         mby += ptz * (-fcx) - ptx * (-fcz)
         mbz += ptx * (-fcy) - pty * (-fcx)
-        yr = par[Y_RAIL] + _interp(par[RAIL_X0], par[RAIL_DX], rail_y, rbx)
+        yr = par[Y_RAIL] + _interp(par[RAIL_X0], par[RAIL_DX], rail_y[0], rbx)
         n_top = _contact(yr - rby, -vby, par[K_V], par[CHI_V], par[N_EXP])
         fy_extra = n_top
         fz_extra = 0.0
         total = n_top
         if i < 2:
             n_hook = _contact(rby - yr - par[CLR_V], vby, par[K_V], par[CHI_V], par[N_EXP])
-            zr = rail_lat[i]
+            zr = rail_lat[i] + _interp(par[RAIL_X0], par[RAIL_DX], rail_y[1], rbx)
             n_goaf = _contact(rbz - zr - par[CLR_L], vbz, par[K_L], par[CHI_L], par[N_EXP])
             n_face = _contact(zr - rbz - par[CLR_L], -vbz, par[K_L], par[CHI_L], par[N_EXP])
             fy_extra -= n_hook

@@ -60,7 +60,7 @@ class Model:
     drum_xi: NDArray  # (2, n) fluctuation of each drum load
     drum_mean: NDArray  # (2, 3) mean drum forces, N
     rail_x: NDArray  # rail profile grid, m
-    rail_y: NDArray  # rail height deviation, m
+    rail_y: NDArray  # (2, n) rail height and lateral deviation on the rail_x grid, m
     omega_rad_s: float
     ramp_s: float
 
@@ -105,19 +105,30 @@ def _drum_loads(p: dict, duration_s: float, rng: np.random.Generator):
     return mean, t, xi
 
 
+def _profile(
+    x: NDArray, angle_deg: float, pan_m: float, half: float, rng: np.random.Generator
+) -> NDArray:
+    """Piecewise-linear profile with random joint angles, through 0 at both boot positions."""
+    slopes = rng.normal(0.0, math.radians(angle_deg), x.size - 1)
+    y = np.concatenate([[0.0], np.cumsum(slopes * pan_m)])
+    # the boots start on the rail: remove the line through the front and rear boot positions
+    y_f, y_r = np.interp(half, x, y), np.interp(-half, x, y)
+    return y - ((y_f + y_r) / 2 + (y_f - y_r) / (2 * half) * x)
+
+
 def _rail(p: dict, duration_s: float, rng: np.random.Generator):
-    """Piecewise-linear vertical rail profile: pans with random joint angles [R]."""
+    """Vertical and lateral rail profiles: pans with random joint angles [R].
+
+    Returns the pan-joint grid and a (2, n) array: height deviation, lateral deviation (m).
+    """
     e = p["excitation"]
     travel = p["operation"]["haulage_speed_m_min"] / 60 * duration_s + p["body"]["boot_spacing_m"]
     n_pans = math.ceil(2 * travel / e["pan_length_m"]) + 2
     x = np.arange(-n_pans, n_pans + 1) * e["pan_length_m"]
-    slopes = rng.normal(0.0, math.radians(e["joint_angle_vertical_deg"]), x.size - 1)
-    y = np.concatenate([[0.0], np.cumsum(slopes * e["pan_length_m"])])
-    # the boots start on the rail: remove the line through the front and rear boot positions
     half = p["body"]["boot_spacing_m"] / 2
-    y_f, y_r = np.interp(half, x, y), np.interp(-half, x, y)
-    y -= (y_f + y_r) / 2 + (y_f - y_r) / (2 * half) * x
-    return x, y
+    vertical = _profile(x, e["joint_angle_vertical_deg"], e["pan_length_m"], half, rng)
+    lateral = _profile(x, e["joint_angle_lateral_deg"], e["pan_length_m"], half, rng)
+    return x, np.vstack([vertical, lateral])
 
 
 def build_model(params, *, duration_s: float, seed: int, ramp_s: float = 0.3) -> Model:
@@ -220,7 +231,7 @@ def forces(t: float, y: NDArray, model: Model) -> dict:
         f_body -= f_conn
         m_body += np.cross(pt, -f_conn)
         x_abs = boots[i, 0]
-        yr = y_rail + np.interp(x_abs, model.rail_x, model.rail_y)
+        yr = y_rail + np.interp(x_abs, model.rail_x, model.rail_y[0])
         kv, kl = bt["contact_stiffness_vertical_n_per_m"], bt["contact_stiffness_lateral_n_per_m"]
         kw = {
             "stiffness": kv,
@@ -236,7 +247,7 @@ def forces(t: float, y: NDArray, model: Model) -> dict:
                 contact_force(boots[i, 1] - yr - bt["clearance_vertical_m"], vboots[i, 1], **kw)
             )
             kwl = dict(kw, stiffness=kl)
-            zr = model.rail_lateral[i]
+            zr = model.rail_lateral[i] + np.interp(x_abs, model.rail_x, model.rail_y[1])
             n_goaf = float(
                 contact_force(boots[i, 2] - zr - bt["clearance_lateral_m"], vboots[i, 2], **kwl)
             )

@@ -83,6 +83,7 @@ def _conservative(params):
             "excitation.front_drum_load_scale": 0.0,
             "excitation.rear_drum_load_scale": 0.0,
             "excitation.joint_angle_vertical_deg": 0.0,
+            "excitation.joint_angle_lateral_deg": 0.0,
             "friction.law": "coulomb",
             "friction.mu_coulomb": 0.0,
             "friction.mu_static": 0.0,

@@ -21,6 +21,7 @@ def _quiet(params):
             "excitation.front_drum_load_scale": 0.0,
             "excitation.rear_drum_load_scale": 0.0,
             "excitation.joint_angle_vertical_deg": 0.0,
+            "excitation.joint_angle_lateral_deg": 0.0,
         },
     )
 
