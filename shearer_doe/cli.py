@@ -10,7 +10,6 @@ import argparse
 import json
 import sys
 from collections.abc import Callable, Sequence
-from pathlib import Path
 
 from shearer_doe import __version__
 from shearer_doe.cli_analyze import add_analyze_command
@@ -54,12 +53,9 @@ def _cmd_arrays(args: argparse.Namespace) -> int:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from shearer_doe.io.tables import write_plan
-    from shearer_doe.workflow import plan_experiment
+    from shearer_doe.workflow import write_experiment_plan
 
-    plan = plan_experiment(args.experiment)
-    outdir = Path(args.output) if args.output else Path("reports") / plan.spec.name
-    written = write_plan(plan, outdir)
+    plan, written = write_experiment_plan(args.experiment, args.output)
     a = plan.assignment
     print(f"experiment {plan.spec.name}: {a.array_name}, {plan.n_runs} runs, {a.error_df} error df")
     print(f"why: {a.reason}")

@@ -48,12 +48,15 @@ def _check_model_paths(path, spec) -> None:
                 raise ConfigError(f"{path}: `factors[{k}]` ({f.name}): {exc}") from None
 
 
-def write_experiment_plan(path: str | Path, outdir: str | Path) -> tuple[Plan, dict[str, Path]]:
+def write_experiment_plan(
+    path: str | Path, outdir: str | Path | None = None
+) -> tuple[Plan, dict[str, Path]]:
     """Plan the experiment in ``path`` and write ``plan.csv``, ``plan.xlsx``, ``assignment.csv``.
 
     Everything is validated before the first file is written.
     """
     plan = plan_experiment(path)
+    outdir = Path(outdir) if outdir else Path("reports") / plan.spec.name
     return plan, write_plan(plan, outdir)
 
 

@@ -208,13 +208,6 @@ def _friction(par, v, normal, z):
 
 
 @njit(cache=True)
-def _cross(a, b):
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
-
-
-@njit(cache=True)
 def rhs_fast(
     t,
     y,
