@@ -1,14 +1,15 @@
-"""The walking-unit vibration model: parameters, similarity scaling and force laws.
+"""The walking-unit vibration model: parameters, similarity scaling, force laws, the assembled
+24-DOF equations, and their integration.
 
-Built so far (issue #4 is open): the parameter tree with its units and provenance tags, the
-similarity-scaling function that derives the 1:10 parameter set from the full-scale one, and
-the force laws (friction laws behind one registry, clearance contact with Hunt-Crossley /
-Lankarani-Nikravesh damping, Hertz line contact, three-body coal-powder friction, pin-rack mesh
-stiffness with backlash), the assembled 24-DOF right-hand side (``system``) and a
-``solve_ivp`` driver (``simulate``). Not yet: a compiled right-hand side and fixed-step
-integrator (the numpy one costs ~0.6 ms per evaluation, about 190x slower than real time at
-1:10), the static pre-load, the verification against closed forms and Radau on the full model,
-and the ``simulate`` / ``run`` commands.
+* ``params``: the parameter schema (units in every key, provenance tags) and overrides;
+* ``similarity``: Cauchy/Froude scaling of the parameter tree with its Π-group report;
+* ``friction``, ``contact``: friction laws behind one registry, clearance contact with
+  Hunt-Crossley / Lankarani-Nikravesh damping, Hertz line contact, three-body friction, pin-rack
+  mesh stiffness with backlash;
+* ``system``: the equations in numpy (the reference), ``fast``: the same equations compiled
+  with numba and a fixed-step RK4, ``simulate``: one run with anti-aliased outputs.
+
+Not yet (issue #4): contact-area models under tilt, the static pre-load, an implicit step.
 """
 
 from shearer_doe.dynamics.params import load_parameters as load_parameters

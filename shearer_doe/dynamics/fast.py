@@ -304,8 +304,8 @@ def rhs_fast(
         fwy = par[K_B] * (ay - yw) + par[C_B] * (ady - vy)
         fbx -= fwx
         fby -= fwy
-        mbx += pty * 0.0 - ptz * (-fwy)
-        mby += ptz * (-fwx) - ptx * 0.0
+        mbx += ptz * fwy  # moment of (-fwx, -fwy, 0) applied at the bearing point
+        mby -= ptz * fwx
         mbz += ptx * (-fwy) - pty * (-fwx)
         xt = x - ptx
         err = par[E_P] * math.sin(2 * math.pi * xt / par[PITCH])
