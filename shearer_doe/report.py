@@ -95,17 +95,11 @@ def range_frame(analysis: ResponseAnalysis) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+MAX_FIGURE_RESPONSES = 24  # beyond this, per-response figures give way to the heat map
+
+
 def _slug(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("_") or "response"
-
-
-def _sheet_name(key: str, taken: dict) -> str:
-    """Excel sheet names: at most 31 characters, unique."""
-    name, k = key[:31], 1
-    while name in taken:
-        k += 1
-        name = f"{key[: 31 - len(str(k)) - 1]}~{k}"
-    return name
 
 
 def _save(fig, path: Path) -> str:
@@ -210,10 +204,16 @@ def write_analysis_report(
     figdir = outdir / "fig"
     figdir.mkdir(parents=True, exist_ok=True)
     written: dict[str, Path] = {}
-    sheets: dict[str, pd.DataFrame] = {}
+    sheets: dict[str, list[pd.DataFrame]] = {}  # one sheet per table kind, all responses
     sections = []
     matrix = contribution_matrix(analyses)
     written["contribution_matrix.csv"] = write_csv(matrix, outdir / "contribution_matrix.csv")
+    if len(analyses) > MAX_FIGURE_RESPONSES:
+        sections.append(
+            f"<p>{len(analyses)} responses: per-response figures are left out "
+            f"(more than {MAX_FIGURE_RESPONSES}); the tables and the heat map "
+            "below hold every number.</p>"
+        )
     if len(analyses) > 1:
         fig = plot_response_heatmap(matrix).figure
         sections.append(
@@ -224,13 +224,16 @@ def write_analysis_report(
         for name, frame in tables.items():
             key = f"{name}_{_slug(a.response)}"
             written[f"{key}.csv"] = write_csv(frame, outdir / f"{key}.csv")
-            sheets[_sheet_name(key, sheets)] = frame
-        sections.append(_section(a, tables, _figures(a, figdir)))
+            sheets.setdefault(name, []).append(frame.assign(response=a.response))
+        figs = _figures(a, figdir) if len(analyses) <= MAX_FIGURE_RESPONSES else []
+        sections.append(_section(a, tables, figs))
     written["results.json"] = write_json(results_dict(analyses, meta=meta), outdir / "results.json")
     with atomic_path(outdir / "analysis.xlsx") as tmp:
         with pd.ExcelWriter(tmp, engine="openpyxl") as xw:
             matrix.to_excel(xw, sheet_name="contribution_matrix", index=False)
-            for name, frame in sheets.items():
+            for name, frames in sheets.items():
+                frame = pd.concat(frames, ignore_index=True)
+                frame = frame[["response", *[c for c in frame.columns if c != "response"]]]
                 frame.to_excel(xw, sheet_name=name, index=False)
     written["analysis.xlsx"] = outdir / "analysis.xlsx"
     with atomic_path(outdir / "index.html") as tmp:

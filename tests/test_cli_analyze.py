@@ -94,7 +94,10 @@ def test_replicates_and_report_files(tmp_path, capsys):
     for p in pngs:
         assert f'src="fig/{p.name}"' in html
     assert "<table" in html
-    assert "anova_y1_y2" in load_workbook(outdir / "analysis.xlsx").sheetnames
+    wb = load_workbook(outdir / "analysis.xlsx")
+    assert {"anova", "range", "contribution_matrix"} <= set(wb.sheetnames)
+    rows = list(wb["anova"].iter_rows(values_only=True))
+    assert rows[0][0] == "response" and rows[1][0] == "y1+y2" and rows[1][1] == "A"
     anova_csv = pd.read_csv(outdir / "anova_y1_y2.csv")
     assert anova_csv.loc[anova_csv["source"] == "A", "ss"].item() == pytest.approx(855.5625)
     assert not list(outdir.rglob(".*.tmp"))
