@@ -115,7 +115,9 @@ def plot_response_heatmap(matrix: pd.DataFrame, *, ax: Axes | None = None, **kwa
     ax.set_yticks(range(wide.shape[0]), wide.index)
     for (i, j), v in np.ndenumerate(wide.to_numpy()):
         if np.isfinite(v):
-            ax.text(j, i, f"{v:.0f}", ha="center", va="center", fontsize=7, color="w")
+            ax.text(
+                j, i, f"{v:.0f}", ha="center", va="center", fontsize=7, color="k" if v > 60 else "w"
+            )  # readable on the light end of viridis
     ax.figure.colorbar(image, ax=ax, label="contribution %")
     ax.set_title("Which factor drives which response")
     return ax
