@@ -8,26 +8,14 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from shearer_doe.dynamics import load_parameters, scale_parameters, with_overrides
-from shearer_doe.dynamics.fast import integrate_rk4, pack, rhs_fast
+from shearer_doe.dynamics.fast import integrate_rk4, pack, rhs_args, rhs_callable, rhs_fast
 from shearer_doe.dynamics.system import N_Q, build_model, initial_state, rhs
 
 MODEL = scale_parameters(load_parameters({}))[0]  # 1:10 Cauchy prototype
 
 
 def _args(m):
-    pk = pack(m)
-    return (
-        pk["par"],
-        pk["masses"],
-        pk["gravity_force"],
-        pk["boots"],
-        pk["wheels"],
-        pk["drums"],
-        pk["drum_mean"],
-        pk["drum_xi"],
-        pk["rail_y"],
-        pk["rail_lat"],
-    )
+    return rhs_args(m)
 
 
 @pytest.mark.parametrize("law", ["coulomb", "stribeck", "lugre"])
@@ -52,12 +40,7 @@ def test_rk4_agrees_with_radau_on_the_full_model():
         m, initial_state(m), dt_s=1e-5, duration_s=duration, sample_dt_s=1e-4
     )
     assert done == planned
-    args, diag = _args(m), np.zeros(10)
-
-    def f(tt, y):
-        out = np.empty(52)
-        rhs_fast(tt, y, *args, out, diag)
-        return out
+    f = rhs_callable(m)
 
     sol = solve_ivp(
         f,
@@ -166,12 +149,7 @@ def test_energy_is_conserved_with_damping_and_friction_off():
     y0[N_Q : N_Q + 18] = rng.normal(0, 2e-3, 18)  # body and boots moving, wheels in backlash
     y0[1] -= 4e-6
     y0[7:18:3] -= 4e-6
-    args, diag = _args(m), np.zeros(10)
-
-    def f(tt, y):
-        out = np.empty(52)
-        rhs_fast(tt, y, *args, out, diag)
-        return out
+    f = rhs_callable(m)
 
     sol = solve_ivp(f, (0, 0.05), y0, method="DOP853", rtol=1e-10, atol=1e-13, max_step=2e-5)
     e = np.array([_energy(m, sol.y[:, k]) for k in range(0, sol.y.shape[1], 50)])
