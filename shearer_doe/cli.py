@@ -13,12 +13,8 @@ from collections.abc import Callable, Sequence
 
 from shearer_doe import __version__
 from shearer_doe.cli_analyze import add_analyze_command
-from shearer_doe.cli_signals import (
-    add_lab_commands,
-    add_model_commands,
-    add_signal_commands,
-    add_simulation_commands,
-)
+from shearer_doe.cli_model import add_model_commands, add_simulation_commands
+from shearer_doe.cli_signals import add_lab_commands, add_signal_commands
 from shearer_doe.errors import ShearerDoeError
 
 __all__ = ["main"]

@@ -13,7 +13,14 @@ from shearer_doe.errors import ConfigError, DesignError, InvalidParameterError
 from shearer_doe.io.config import load_experiment
 from shearer_doe.io.tables import numeric_columns, read_table, write_plan
 
-__all__ = ["analyze_plan", "analyze_table", "plan_experiment", "write_experiment_plan"]
+__all__ = [
+    "analyze_plan",
+    "analyze_table",
+    "plan_experiment",
+    "run_experiment",
+    "write_experiment_plan",
+    "write_responses",
+]
 
 
 def plan_experiment(path: str | Path) -> Plan:
@@ -160,3 +167,62 @@ def analyze_plan(
         )
         for n in responses
     ]
+
+
+def write_responses(result, outdir: str | Path) -> None:
+    """``responses.csv`` (wide), ``responses_long.csv`` (tidy) and ``bad_runs.csv``."""
+    from shearer_doe.io.tables import write_csv
+
+    outdir = Path(outdir)
+    write_csv(result.wide, outdir / "responses.csv")
+    write_csv(result.long, outdir / "responses_long.csv")
+    write_csv(result.bad_runs, outdir / "bad_runs.csv")
+
+
+def run_experiment(
+    path: str | Path,
+    outdir: str | Path,
+    *,
+    duration_s: float | None = None,
+    workers: int | None = None,
+) -> dict:
+    """Plan, simulate, measure and analyse: what ``shearer-doe run`` does.
+
+    Writes ``plan.csv``, ``recordings/``, the response tables and ``analysis/``; the RMS of every
+    boot and axis is analysed (textbook pooling of MS below the error MS).
+
+    Returns
+    -------
+    dict
+        ``failed`` (run -> reason), ``measured`` (runs), ``responses`` (count), ``report``.
+    """
+    from shearer_doe import report
+    from shearer_doe.dynamics.system import BOOTS
+    from shearer_doe.ingest import responses_from_recordings
+    from shearer_doe.simulation_runs import simulate_experiment
+
+    out = Path(outdir)
+    sim = simulate_experiment(path, out, duration_s=duration_s, workers=workers)
+    plan = sim["plan"]
+    write_plan(plan, out)
+    res = responses_from_recordings(plan, out / "recordings")
+    write_responses(res, out)
+    if res.wide.empty:
+        raise ConfigError(f"no run could be measured; see {out / 'bad_runs.csv'}.")
+    rows = plan.table[plan.table["run"].isin(res.wide["run"])].reset_index(drop=True)
+    design = design_from_plan(rows)
+    names = [f"rms_{b}_{a}" for b in BOOTS for a in "xyz" if f"rms_{b}_{a}" in res.wide]
+    settings = AnalysisSettings(pool="ms-below-error")
+    analyses = [
+        analyze_response(design, res.wide[n].to_numpy(), response=n, settings=settings)
+        for n in names
+    ]
+    files = report.write_analysis_report(
+        analyses, out / "analysis", title=f"Simulated {plan.spec.name}"
+    )
+    return {
+        "failed": sim["failed"],
+        "measured": len(res.wide),
+        "responses": len(names),
+        "report": files["index.html"],
+    }

@@ -25,6 +25,7 @@ ALLOWED = {
         "report",
         "ingest",
         "synthetic",
+        "simulation_runs",
     },
     "ingest": {"errors", "design", "signals", "io"},
     "simulation_runs": {"errors", "design", "dynamics", "io"},
