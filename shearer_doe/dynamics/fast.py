@@ -14,7 +14,15 @@ from numba import njit
 
 from shearer_doe.dynamics.system import N_Q, Model
 
-__all__ = ["integrate_rk4", "pack", "rhs_args", "rhs_callable", "rhs_fast"]
+__all__ = [
+    "integrate_etd4",
+    "integrate_rk4",
+    "pack",
+    "rhs_args",
+    "rhs_callable",
+    "rhs_fast",
+    "stiff_rates",
+]
 
 # indices into the packed parameter vector
 (
@@ -59,6 +67,7 @@ __all__ = ["integrate_rk4", "pack", "rhs_args", "rhs_callable", "rhs_fast"]
     DRUM_DT,
     N_LAW,
 ) = range(40)
+FM = {"nsz", "arcp", "contract", "afn", "reassoc"}
 _LAWS = {"coulomb": 0.0, "stribeck": 1.0, "lugre": 2.0}
 
 
@@ -167,7 +176,7 @@ def rhs_callable(model: Model):
     return f
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FM)
 def _interp(x0, dx, arr, x):
     u = (x - x0) / dx
     i = int(math.floor(u))  # noqa: RUF046 (numba typing)
@@ -179,21 +188,54 @@ def _interp(x0, dx, arr, x):
     return arr[i] * (1 - w) + arr[i + 1] * w
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FM)
 def _contact(delta, ddot, k, chi, n):
     if delta <= 0:
         return 0.0
-    pen = delta**n
+    pen = delta if n == 1.0 else delta**n
     f = k * pen + chi * pen * ddot
     return f if f > 0 else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FM)
+def _contact_rate(delta, ddot, k, chi, n):
+    """The damping coefficient dF/d(ddot) of :func:`_contact`, N s/m (0 when it is open)."""
+    if delta <= 0:
+        return 0.0
+    pen = delta if n == 1.0 else delta**n
+    return chi * pen if k * pen + chi * pen * ddot > 0 else 0.0
+
+
+@njit(cache=True, inline="always", fastmath=FM)
+def _boot_contacts(i, y, par, rail_y, rail_lat):
+    """Normal forces of boot ``i`` (top, hook, goaf flank, face flank; N) and its contact
+    damping coefficients in y and z (N s/m). Flat boots (i >= 2) only touch on top."""
+    j = 6 + 3 * i
+    rbx, rby, rbz = y[j], y[j + 1], y[j + 2]
+    vby, vbz = y[N_Q + j + 1], y[N_Q + j + 2]
+    kv, chv, kl, chl, n = par[K_V], par[CHI_V], par[K_L], par[CHI_L], par[N_EXP]
+    yr = par[Y_RAIL] + _interp(par[RAIL_X0], par[RAIL_DX], rail_y[0], rbx)
+    n_top = _contact(yr - rby, -vby, kv, chv, n)
+    c_y = _contact_rate(yr - rby, -vby, kv, chv, n)
+    if i >= 2:
+        return n_top, 0.0, 0.0, 0.0, c_y, 0.0
+    d_hook = rby - yr - par[CLR_V]
+    n_hook = _contact(d_hook, vby, kv, chv, n)
+    c_y += _contact_rate(d_hook, vby, kv, chv, n)
+    zr = rail_lat[i] + _interp(par[RAIL_X0], par[RAIL_DX], rail_y[1], rbx)
+    d_goaf, d_face = rbz - zr - par[CLR_L], zr - rbz - par[CLR_L]
+    n_goaf = _contact(d_goaf, vbz, kl, chl, n)
+    n_face = _contact(d_face, -vbz, kl, chl, n)
+    c_z = _contact_rate(d_goaf, vbz, kl, chl, n) + _contact_rate(d_face, -vbz, kl, chl, n)
+    return n_top, n_hook, n_goaf, n_face, c_y, c_z
+
+
+@njit(cache=True, fastmath=FM)
 def _softplus(u):
     return max(u, 0.0) + math.log1p(math.exp(-abs(u)))
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FM)
 def _friction(par, v, normal, z):
     law = par[LAW]
     if law == 0.0:
@@ -207,7 +249,67 @@ def _friction(par, v, normal, z):
     return -normal * (par[S0] * z + par[S1] * zd + par[S2] * v), zd
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FM)
+def _friction_rates(par, v, normal, z, reach):
+    """(-dF/dv in N s/m, -d(zdot)/dz in 1/s) of :func:`_friction` at one state.
+
+    For LuGre the slope d(zdot)/dv = 1 - σ0 z sgn(v)/g + ... is ~0 while sliding in steady
+    state and jumps to ~2 at a reversal. Where the velocity could reach the Stribeck range
+    within the step (|v| < v_s + ``reach``) it is floored at its stick value 1, so a boot that
+    starts a step sliding and sticks within it is still damped exactly: with the sliding
+    slope there, one explicit step per reversal went unstable (chatter at 25 µs); with the
+    floor everywhere, steady sliding was over-damped in the split (16 % x-RMS error).
+    """
+    law = par[LAW]
+    sv = 1.0 if v > 0 else (-1.0 if v < 0 else 0.0)
+    if law == 0.0:
+        th = math.tanh(v / par[V_EPS])
+        return par[MU_C] * normal * (1 - th * th) / par[V_EPS], 0.0
+    if law == 1.0:
+        r = abs(v / par[V_S])
+        e = math.exp(-(r ** par[D_S]))
+        mu = par[MU_C] + (par[MU_S] - par[MU_C]) * e + par[MU_V] * abs(v)
+        dmu = par[MU_V] * sv
+        if r > 0:
+            dmu -= (par[MU_S] - par[MU_C]) * e * par[D_S] * r ** (par[D_S] - 1) / par[V_S] * sv
+        th = math.tanh(v / par[V_EPS])
+        return normal * (dmu * th + mu * (1 - th * th) / par[V_EPS]), 0.0
+    e = math.exp(-((v / par[V_S]) ** 2))
+    g = par[MU_C] + (par[MU_S] - par[MU_C]) * e
+    dg = -(par[MU_S] - par[MU_C]) * e * 2 * v / par[V_S] ** 2
+    dzd_dv = 1 - par[S0] * z * (sv * g - abs(v) * dg) / (g * g)
+    if abs(v) < par[V_S] + reach:
+        dzd_dv = max(dzd_dv, 1.0)
+    return normal * (par[S1] * dzd_dv + par[S2]), par[S0] * abs(v) / g
+
+
+@njit(cache=True, fastmath=FM)
+def stiff_rates(y, ydot, h, par, masses, rail_y, rail_lat, lam):
+    """The boot-local damping rates ``-d(dy_k/dt)/dy_k`` (1/s) into ``lam``.
+
+    Non-zero for the 12 boot velocities (connection damping, contact damping, friction slope)
+    and the 4 LuGre bristle states; 0 elsewhere. These are the stiff, fast-decaying parts of
+    the model at 1:10 (the LuGre damping sigma1·N on a 0.2 kg boot decays in microseconds):
+    :func:`integrate_etd4` integrates them exactly over a step. Can be negative (a falling
+    friction curve).
+    """
+    lam[:] = 0.0
+    cc = par[C_C]
+    for i in range(4):
+        j = 6 + 3 * i
+        n_top, n_hook, n_goaf, n_face, c_y, c_z = _boot_contacts(i, y, par, rail_y, rail_lat)
+        total = n_top + n_hook + n_goaf + n_face
+        reach = 2.0 * abs(ydot[N_Q + j]) * h  # how far v_x can move within the step
+        c_x, r_z = _friction_rates(par, y[N_Q + j], total, y[2 * N_Q + i], reach)
+        m = masses[j]
+        lam[N_Q + j] = (cc + c_x) / m
+        lam[N_Q + j + 1] = (cc + c_y) / m
+        lam[N_Q + j + 2] = (cc + c_z) / m
+        if par[LAW] == 2.0:
+            lam[2 * N_Q + i] = r_z
+
+
+@njit(cache=True, fastmath=FM)
 def rhs_fast(
     t,
     y,
@@ -258,19 +360,10 @@ def rhs_fast(
         mbx += pty * (-fcz) - ptz * (-fcy)
         mby += ptz * (-fcx) - ptx * (-fcz)
         mbz += ptx * (-fcy) - pty * (-fcx)
-        yr = par[Y_RAIL] + _interp(par[RAIL_X0], par[RAIL_DX], rail_y[0], rbx)
-        n_top = _contact(yr - rby, -vby, par[K_V], par[CHI_V], par[N_EXP])
-        fy_extra = n_top
-        fz_extra = 0.0
-        total = n_top
-        if i < 2:
-            n_hook = _contact(rby - yr - par[CLR_V], vby, par[K_V], par[CHI_V], par[N_EXP])
-            zr = rail_lat[i] + _interp(par[RAIL_X0], par[RAIL_DX], rail_y[1], rbx)
-            n_goaf = _contact(rbz - zr - par[CLR_L], vbz, par[K_L], par[CHI_L], par[N_EXP])
-            n_face = _contact(zr - rbz - par[CLR_L], -vbz, par[K_L], par[CHI_L], par[N_EXP])
-            fy_extra -= n_hook
-            fz_extra += n_face - n_goaf
-            total += n_hook + n_goaf + n_face
+        n_top, n_hook, n_goaf, n_face, _, _ = _boot_contacts(i, y, par, rail_y, rail_lat)
+        fy_extra = n_top - n_hook
+        fz_extra = n_face - n_goaf
+        total = n_top + n_hook + n_goaf + n_face
         ff, zd = _friction(par, vbx, total, y[2 * N_Q + i])
         diag[i] = total
         diag[4 + i] = ff
@@ -352,20 +445,7 @@ def rhs_fast(
         out[N_Q + k] /= masses[k]
 
 
-@njit(cache=True)
-def _step(t, y, dt, args, k1, k2, k3, k4, tmp, diag):
-    (par, masses, gforce, bp, wp, dp, dm, dx, ry, rl) = args
-    rhs_fast(t, y, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k1, diag)
-    tmp[:] = y + 0.5 * dt * k1
-    rhs_fast(t + 0.5 * dt, tmp, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k2, diag)
-    tmp[:] = y + 0.5 * dt * k2
-    rhs_fast(t + 0.5 * dt, tmp, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k3, diag)
-    tmp[:] = y + dt * k3
-    rhs_fast(t + dt, tmp, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k4, diag)
-    y += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-
-
-@njit(cache=True)
+@njit(cache=True, fastmath=FM)
 def _run(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
     y = y0.copy()
     n = y.size
@@ -373,19 +453,139 @@ def _run(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
     diag = np.zeros(10)
     (par, masses, gforce, bp, wp, dp, dm, dx, ry, rl) = args
     rec = 0
+    h = 0.5 * dt
     for s in range(n_steps):
         t = s * dt
+        rhs_fast(t, y, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k1, diag)
         if s % every == 0 and rec < out_acc.shape[0]:
-            rhs_fast(t, y, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k1, diag)
             out_acc[rec, :] = k1[N_Q + 6 : N_Q + 18]
             out_diag[rec, :] = diag
             for i in range(4):
                 out_vx[rec, i] = y[N_Q + 6 + 3 * i]
             rec += 1
-        _step(t, y, dt, args, k1, k2, k3, k4, tmp, diag)
-        if not np.all(np.isfinite(y)):
+        for k in range(n):
+            tmp[k] = y[k] + h * k1[k]
+        rhs_fast(t + h, tmp, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k2, diag)
+        for k in range(n):
+            tmp[k] = y[k] + h * k2[k]
+        rhs_fast(t + h, tmp, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k3, diag)
+        for k in range(n):
+            tmp[k] = y[k] + dt * k3[k]
+        rhs_fast(t + dt, tmp, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k4, diag)
+        finite = True
+        for k in range(n):
+            y[k] += dt / 6 * (k1[k] + 2 * k2[k] + 2 * k3[k] + k4[k])
+            finite = finite and math.isfinite(y[k])
+        if not finite:
             return y, s
     return y, n_steps
+
+
+@njit(cache=True, fastmath=FM)
+def _phis(z):
+    """phi_1, phi_2, phi_3 of z (phi_k(z) = sum_n z^n / (n + k)!), without cancellation."""
+    if abs(z) < 0.5:
+        a, p1, p2, p3 = 1.0, 0.0, 0.0, 0.0
+        for n in range(16):  # a = z^n / (n + 1)!
+            p1 += a
+            p2 += a / (n + 2)
+            p3 += a / ((n + 2) * (n + 3))
+            a *= z / (n + 2)
+        return p1, p2, p3
+    p1 = math.expm1(z) / z
+    p2 = (p1 - 1.0) / z
+    return p1, p2, (p2 - 0.5) / z
+
+
+@njit(cache=True, fastmath=FM)
+def _etd_coefficients(lam, h, e, e2, q, f1, f2, f3):
+    """Cox-Matthews ETDRK4 weights of the diagonal linear part -lam over one step h."""
+    for k in range(lam.size):
+        a = lam[k]
+        if a <= 0.0:  # no stiff decay here (or a rising friction slope): plain RK4 weights
+            lam[k] = 0.0
+            e[k], e2[k], q[k] = 1.0, 1.0, 0.5 * h
+            f1[k] = f2[k] = f3[k] = h / 6
+            continue
+        z = -a * h
+        e2[k] = math.exp(0.5 * z)
+        e[k] = e2[k] * e2[k]
+        q[k] = 0.5 * h * _phis(0.5 * z)[0]
+        p1, p2, p3 = _phis(z)
+        f1[k] = h * (p1 - 3 * p2 + 4 * p3)
+        f2[k] = h * (p2 - 2 * p3)
+        f3[k] = h * (4 * p3 - p2)
+
+
+@njit(cache=True, fastmath=FM)
+def _run_etd(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
+    y = y0.copy()
+    n = y.size
+    nu, na, nb, nc = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    ua, ub, uc = np.empty(n), np.empty(n), np.empty(n)
+    lam, e, e2, q = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    f1, f2, f3 = np.empty(n), np.empty(n), np.empty(n)
+    diag = np.zeros(10)
+    (par, masses, gforce, bp, wp, dp, dm, dx, ry, rl) = args
+    rec = 0
+    for s in range(n_steps):
+        t = s * dt
+        rhs_fast(t, y, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, nu, diag)
+        if s % every == 0 and rec < out_acc.shape[0]:
+            out_acc[rec, :] = nu[N_Q + 6 : N_Q + 18]
+            out_diag[rec, :] = diag
+            for i in range(4):
+                out_vx[rec, i] = y[N_Q + 6 + 3 * i]
+            rec += 1
+        stiff_rates(y, nu, dt, par, masses, ry, rl, lam)
+        _etd_coefficients(lam, dt, e, e2, q, f1, f2, f3)
+        for k in range(n):  # N(u) = f(u) + lam u: the part left after the exact decay
+            nu[k] += lam[k] * y[k]
+            ua[k] = e2[k] * y[k] + q[k] * nu[k]
+        rhs_fast(t + 0.5 * dt, ua, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, na, diag)
+        for k in range(n):
+            na[k] += lam[k] * ua[k]
+            ub[k] = e2[k] * y[k] + q[k] * na[k]
+        rhs_fast(t + 0.5 * dt, ub, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, nb, diag)
+        for k in range(n):
+            nb[k] += lam[k] * ub[k]
+            uc[k] = e2[k] * ua[k] + q[k] * (2 * nb[k] - nu[k])
+        rhs_fast(t + dt, uc, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, nc, diag)
+        finite = True
+        for k in range(n):
+            nc[k] += lam[k] * uc[k]
+            y[k] = e[k] * y[k] + f1[k] * nu[k] + 2 * f2[k] * (na[k] + nb[k]) + f3[k] * nc[k]
+            finite = finite and math.isfinite(y[k])
+        if not finite:
+            return y, s
+    return y, n_steps
+
+
+def _integrate(runner, model, y0, dt_s, duration_s, sample_dt_s):
+    every = max(math.ceil(sample_dt_s / dt_s - 1e-9), 1)
+    dt_s = sample_dt_s / every  # the step divides the sampling interval exactly (<= dt_s)
+    n_steps = round(duration_s / dt_s)
+    n_out = (n_steps + every - 1) // every
+    acc = np.zeros((n_out, 12))
+    diag = np.zeros((n_out, 10))
+    vx = np.zeros((n_out, 4))
+    args = rhs_args(model)
+    _, done = runner(np.asarray(y0, dtype=np.float64), dt_s, n_steps, every, args, acc, diag, vx)
+    t = np.arange(n_out) * every * dt_s
+    return t, acc, diag, vx, int(done), n_steps
+
+
+def integrate_etd4(model: Model, y0, *, dt_s: float, duration_s: float, sample_dt_s: float):
+    """Fixed-step exponential RK4 (Cox & Matthews 2002, ETDRK4) from t = 0.
+
+    Each step freezes the boot-local damping rates of :func:`stiff_rates` (a diagonal linear
+    part -λ) and integrates that part exactly, the rest by the fourth-order Runge-Kutta stages
+    of ETDRK4; where λ = 0 the step is classic RK4. The stiff decay of a sticking boot (LuGre
+    σ1·N, contact damping) then no longer bounds the step: the limit is the fastest undamped
+    oscillation (boot on its connection and contact springs), ~10x larger at 1:10.
+    Same sampling and returns as :func:`integrate_rk4`.
+    """
+    return _integrate(_run_etd, model, y0, dt_s, duration_s, sample_dt_s)
 
 
 def integrate_rk4(model: Model, y0, *, dt_s: float, duration_s: float, sample_dt_s: float):
@@ -398,14 +598,4 @@ def integrate_rk4(model: Model, y0, *, dt_s: float, duration_s: float, sample_dt
     -------
     (t, acc (n, 12), diag (n, 10), vx (n, 4), steps_done, steps_planned)
     """
-    every = max(math.ceil(sample_dt_s / dt_s - 1e-9), 1)
-    dt_s = sample_dt_s / every  # the step divides the sampling interval exactly (<= dt_s)
-    n_steps = round(duration_s / dt_s)
-    n_out = (n_steps + every - 1) // every
-    acc = np.zeros((n_out, 12))
-    diag = np.zeros((n_out, 10))
-    vx = np.zeros((n_out, 4))
-    args = rhs_args(model)
-    _, done = _run(np.asarray(y0, dtype=np.float64), dt_s, n_steps, every, args, acc, diag, vx)
-    t = np.arange(n_out) * every * dt_s
-    return t, acc, diag, vx, int(done), n_steps
+    return _integrate(_run, model, y0, dt_s, duration_s, sample_dt_s)

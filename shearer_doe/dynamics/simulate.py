@@ -21,7 +21,7 @@ from shearer_doe.errors import InvalidParameterError, SimulationError
 
 __all__ = ["METHODS", "SimResult", "SimSettings", "simulate"]
 
-METHODS = ("rk4", "LSODA", "Radau", "BDF", "RK45", "DOP853")
+METHODS = ("etd4", "rk4", "LSODA", "Radau", "BDF", "RK45", "DOP853")
 
 
 @dataclass(frozen=True, slots=True)
@@ -37,10 +37,13 @@ class SimSettings:
     fs_out_hz : float
         Output sampling rate, Hz.
     method : str
-        ``"rk4"`` (default: the compiled fixed-step integrator, step ``dt_s``) or a scipy
-        ``solve_ivp`` method name, run on the same compiled right-hand side.
+        ``"etd4"`` (default: the compiled fixed-step exponential RK4, which integrates the
+        stiff boot-local decay exactly), ``"rk4"`` (compiled classic RK4; needs a step ~5x
+        smaller) or a scipy ``solve_ivp`` method name, run on the same compiled right-hand side.
     dt_s : float
-        Step of ``rk4``; it must resolve the stiffest mode (boot contact/LuGre, kHz at 1:10).
+        Step of ``etd4``/``rk4`` (an upper bound: the step used divides the internal sampling
+        interval). ``etd4`` must resolve the fastest boot oscillation (kHz at 1:10); ``rk4``
+        also the LuGre/contact damping (a few µs at 1:10).
     rtol, atol : float
     max_step_s : float
     oversample : int
@@ -50,8 +53,8 @@ class SimSettings:
     duration_s: float = 2.0
     discard_s: float = 0.5
     fs_out_hz: float = 2000.0
-    method: str = "rk4"
-    dt_s: float = 5e-6
+    method: str = "etd4"
+    dt_s: float = 1.25e-5
     rtol: float = 1e-5
     atol: float = 1e-9
     max_step_s: float = 2e-4
@@ -144,24 +147,25 @@ def simulate(params, settings: SimSettings | None = None, *, seed: int = 0) -> S
     SimulationError
         When the solver fails or the state stops being finite (status and message kept).
     """
-    from shearer_doe.dynamics.fast import integrate_rk4
+    from shearer_doe.dynamics.fast import integrate_etd4, integrate_rk4
 
     s = settings or SimSettings()
     model = build_model(params, duration_s=s.duration_s, seed=seed)
     fs_in = s.fs_out_hz * s.oversample
-    if s.method == "rk4":
-        t_all, acc, dg, vx, done, planned = integrate_rk4(
+    if s.method in ("etd4", "rk4"):
+        integrate = integrate_etd4 if s.method == "etd4" else integrate_rk4
+        t_all, acc, dg, vx, done, planned = integrate(
             model, initial_state(model), dt_s=s.dt_s, duration_s=s.duration_s, sample_dt_s=1 / fs_in
         )
         if done < planned:
             raise SimulationError(
-                f"rk4 diverged at t = {done * s.dt_s:.4g} s with dt_s = "
+                f"{s.method} diverged at t = {done / planned * s.duration_s:.4g} s with dt_s = "
                 f"{s.dt_s:g}; try a smaller dt_s.",
                 status=-1,
             )
         keep = t_all >= s.discard_s - 1e-12
         acc, dg, vx = acc[keep], dg[keep], vx[keep]
-        nfev, status, message = 4 * planned, 0, "rk4 reached the end"
+        nfev, status, message = 4 * planned, 0, f"{s.method} reached the end"
     else:
         t_grid = np.arange(s.discard_s, s.duration_s, 1 / fs_in)
         acc, dg, vx, nfev, status, message = _solve_ivp(model, s, t_grid)

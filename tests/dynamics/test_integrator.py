@@ -1,5 +1,6 @@
-"""The compiled right-hand side and the RK4 integrator against the numpy equations, scipy
-Radau, a closed-form natural frequency, and energy conservation."""
+"""The compiled right-hand side and the fixed-step integrators (RK4, exponential ETDRK4)
+against the numpy equations, scipy Radau, closed-form frequency and decay, and energy
+conservation."""
 
 import math
 
@@ -8,7 +9,19 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from shearer_doe.dynamics import load_parameters, scale_parameters, with_overrides
-from shearer_doe.dynamics.fast import integrate_rk4, pack, rhs_args, rhs_callable, rhs_fast
+from shearer_doe.dynamics.fast import (
+    C_C,
+    S1,
+    S2,
+    V_S,
+    integrate_etd4,
+    integrate_rk4,
+    pack,
+    rhs_args,
+    rhs_callable,
+    rhs_fast,
+    stiff_rates,
+)
 from shearer_doe.dynamics.system import N_Q, build_model, initial_state, rhs
 
 MODEL = scale_parameters(load_parameters({}))[0]  # 1:10 Cauchy prototype
@@ -32,12 +45,69 @@ def test_compiled_rhs_equals_the_numpy_equations(law, cond):
         np.testing.assert_allclose(out, rhs(t, y, m), rtol=1e-9, atol=1e-9)
 
 
-def test_rk4_agrees_with_radau_on_the_full_model():
+STICK_SLIP = {  # thesis L16 run 7: one drum, pitching, slowest haulage: boots stick and slip
+    "condition.pitch_deg": 8.0,
+    "excitation.front_drum_load_scale": 0.0,
+    "operation.haulage_speed_m_min": 2.0,
+}
+INTEGRATORS = {"rk4": (integrate_rk4, 1e-5), "etd4": (integrate_etd4, 1.25e-5)}  # their defaults
+
+
+def _normal_forces(m, y):
+    out, diag = np.empty(52), np.zeros(10)
+    rhs_fast(0.3, y, *rhs_args(m), out, diag)
+    return diag[:4]
+
+
+def _fd_diagonal(m, y, k, h=1e-7):
+    args, out_p, out_m, diag = rhs_args(m), np.empty(52), np.empty(52), np.zeros(10)
+    yp, ym = y.copy(), y.copy()
+    yp[k] += h
+    ym[k] -= h
+    rhs_fast(0.3, yp, *args, out_p, diag)
+    rhs_fast(0.3, ym, *args, out_m, diag)
+    return -(out_p[k] - out_m[k]) / (2 * h)
+
+
+@pytest.mark.parametrize("law", ["coulomb", "stribeck", "lugre"])
+def test_stiff_rates_are_the_jacobian_diagonal_of_the_boot_states(law):
+    """ETDRK4's linear part: -d(dy_k/dt)/dy_k by central differences of the compiled RHS,
+    for every boot velocity and bristle state (LuGre's x slope floored at its stick value
+    within the Stribeck velocity)."""
+    m = build_model(with_overrides(MODEL, {"friction.law": law}), duration_s=1.0, seed=3)
+    rng = np.random.default_rng(11)
+    par, masses = rhs_args(m)[0], rhs_args(m)[1]
+    checked = 0
+    for _ in range(20):
+        y = initial_state(m) + rng.normal(0, 3e-5, 52)
+        y[N_Q : 2 * N_Q] = rng.normal(0, 0.01, N_Q)
+        y[2 * N_Q :] = rng.normal(0, 2e-6, 4)
+        lam = np.zeros(52)
+        stiff_rates(y, np.zeros(52), 0.0, par, masses, m.rail_y, m.rail_lateral, lam)
+        for k in [*range(N_Q + 6, N_Q + 18), *range(2 * N_Q, 2 * N_Q + 4)]:
+            fd = _fd_diagonal(m, y, k)
+            is_lugre_x = law == "lugre" and k < N_Q + 18 and (k - N_Q - 6) % 3 == 0
+            if is_lugre_x and abs(y[k]) < par[V_S]:  # near sticking: floored at the stick
+                # slope (c_c + N (σ1 + σ2)) / m
+                boot = (k - N_Q - 6) // 3
+                normal = _normal_forces(m, y)[boot]
+                stick = (par[C_C] + normal * (par[S1] + par[S2])) / masses[k - N_Q]
+                fd = max(fd, stick)
+            assert lam[k] == pytest.approx(fd, rel=1e-5, abs=1e-3)
+            checked += 1
+        assert np.all(lam[: N_Q + 6] == 0) and np.all(lam[N_Q + 18 : 2 * N_Q] == 0)
+    assert checked == 20 * 16
+
+
+@pytest.mark.parametrize("case", [{}, STICK_SLIP], ids=["default", "stick-slip"])
+@pytest.mark.parametrize("method", sorted(INTEGRATORS))
+def test_fixed_step_integrators_agree_with_radau_on_the_full_model(method, case):
     """Issue #4: RMS of every boot channel within 1 % of solve_ivp(Radau, tight tolerances)."""
     duration = 0.08
-    m = build_model(MODEL, duration_s=duration, seed=1)
-    t, acc, _, _, done, planned = integrate_rk4(
-        m, initial_state(m), dt_s=1e-5, duration_s=duration, sample_dt_s=1e-4
+    m = build_model(with_overrides(MODEL, case), duration_s=duration, seed=1)
+    integrate, dt = INTEGRATORS[method]
+    t, acc, _, _, done, planned = integrate(
+        m, initial_state(m), dt_s=dt, duration_s=duration, sample_dt_s=1e-4
     )
     assert done == planned
     f = rhs_callable(m)
@@ -81,7 +151,8 @@ def _conservative(params):
     )
 
 
-def test_body_bounce_frequency_is_the_closed_form_one():
+@pytest.mark.parametrize("method", sorted(INTEGRATORS))
+def test_body_bounce_frequency_is_the_closed_form_one(method):
     """Body on four series springs (connection + contact): f = sqrt(4 k_s / M) / 2π."""
     p = _conservative(MODEL)
     m = build_model(p, duration_s=0.2, seed=0)
@@ -98,7 +169,8 @@ def test_body_bounce_frequency_is_the_closed_form_one():
     mb = np.array([p["boot"]["guide_mass_kg"]] * 2 + [p["boot"]["flat_mass_kg"]] * 2)
     y0[7:18:3] += -(mass * g / 4 + mb * g) / kv
     y0[19:24:3] += -sag
-    _, _, diag, _, done, planned = integrate_rk4(m, y0, dt_s=5e-6, duration_s=0.2, sample_dt_s=5e-5)
+    integrate, dt = INTEGRATORS[method]
+    _, _, diag, _, done, planned = integrate(m, y0, dt_s=dt, duration_s=0.2, sample_dt_s=5e-5)
     assert done == planned
     from scipy.signal import periodogram
 
@@ -157,7 +229,8 @@ def test_energy_is_conserved_with_damping_and_friction_off():
     assert np.max(np.abs(e - e[0])) < 1e-4 * ke0
 
 
-def test_body_bounce_decays_at_the_closed_form_rate():
+@pytest.mark.parametrize("method", sorted(INTEGRATORS))
+def test_body_bounce_decays_at_the_closed_form_rate(method):
     """Damped decay: connection damping only; the bounce envelope decays as exp(-σ t), σ the
     real part of the lowest eigenvalue of the damped 5-DOF chain."""
     p = with_overrides(_conservative(MODEL), {"boot.connection_damping_n_s_per_m": 2000.0})
@@ -173,7 +246,8 @@ def test_body_bounce_decays_at_the_closed_form_rate():
     y0[1] = -mass * g / (4 * k_s) - 5e-7
     y0[7:18:3] += -(mass * g / 4 + mb * g) / kv
     y0[19:24:3] += -mass * g / (4 * k_s)
-    _, _, diag, _, done, planned = integrate_rk4(m, y0, dt_s=5e-6, duration_s=0.3, sample_dt_s=5e-5)
+    integrate, dt = INTEGRATORS[method]
+    _, _, diag, _, done, planned = integrate(m, y0, dt_s=dt, duration_s=0.3, sample_dt_s=5e-5)
     assert done == planned
     from scipy.optimize import curve_fit
 
