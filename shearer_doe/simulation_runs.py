@@ -39,6 +39,7 @@ SIM_KEYS = (
     "atol",
     "max_step_s",
     "oversample",
+    "preload",
 )
 
 

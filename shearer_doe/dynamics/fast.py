@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
-from shearer_doe.dynamics.system import N_Q, Model
+from shearer_doe.dynamics.system import N_Q, Model, gravity_forces
 
 __all__ = [
     "integrate_etd4",
@@ -119,17 +119,7 @@ def pack(model: Model) -> dict:
     vec[[OMEGA, RAMP]] = model.omega_rad_s, model.ramp_s
     vec[RAIL_X0], vec[RAIL_DX] = model.rail_x[0], model.rail_x[1] - model.rail_x[0]
     vec[DRUM_DT] = model.drum_time[1] - model.drum_time[0]
-    gvec = (
-        np.concatenate(
-            [
-                model.gravity,
-                [0, 0, 0],
-                np.tile(model.gravity, 4),
-                [model.gravity[0], model.gravity[1], 0] * 2,
-            ]
-        )
-        * model.masses
-    )
+    gvec = gravity_forces(model)
     return {
         "par": vec,
         "masses": model.masses.copy(),

@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from scipy import signal
 from scipy.integrate import solve_ivp
 
+from shearer_doe.dynamics.preload import static_state
 from shearer_doe.dynamics.system import BOOTS, N_Q, build_model, initial_state
 from shearer_doe.errors import InvalidParameterError, SimulationError
 
@@ -48,6 +49,9 @@ class SimSettings:
     max_step_s : float
     oversample : int
         Internal sampling factor before the anti-alias decimation.
+    preload : bool
+        Start from the static equilibrium under the weight (:func:`static_state`) instead of
+        the unloaded rest geometry.
     """
 
     duration_s: float = 2.0
@@ -59,6 +63,7 @@ class SimSettings:
     atol: float = 1e-9
     max_step_s: float = 2e-4
     oversample: int = 4
+    preload: bool = True
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -69,6 +74,8 @@ class SimSettings:
             raise InvalidParameterError(
                 f"need duration_s > discard_s >= 0; got {self.duration_s}, {self.discard_s}."
             )
+        if not isinstance(self.preload, bool):
+            raise InvalidParameterError(f"`preload` must be true or false; got {self.preload!r}.")
         for key in ("fs_out_hz", "rtol", "atol", "max_step_s", "dt_s"):
             if not getattr(self, key) > 0:
                 raise InvalidParameterError(f"`{key}` must be > 0; got {getattr(self, key)}.")
@@ -106,7 +113,7 @@ def _channels(acc: NDArray, diag: NDArray, vx: NDArray) -> dict[str, NDArray]:
     return out
 
 
-def _solve_ivp(model, s: SimSettings, t_grid: NDArray):
+def _solve_ivp(model, s: SimSettings, t_grid: NDArray, y0: NDArray):
     """A scipy method on the compiled right-hand side; outputs at ``t_grid``."""
     from shearer_doe.dynamics.fast import rhs_callable
 
@@ -116,7 +123,7 @@ def _solve_ivp(model, s: SimSettings, t_grid: NDArray):
     sol = solve_ivp(
         f,
         (0.0, s.duration_s),
-        initial_state(model),
+        y0,
         method=s.method,
         rtol=s.rtol,
         atol=s.atol,
@@ -152,10 +159,11 @@ def simulate(params, settings: SimSettings | None = None, *, seed: int = 0) -> S
     s = settings or SimSettings()
     model = build_model(params, duration_s=s.duration_s, seed=seed)
     fs_in = s.fs_out_hz * s.oversample
+    y0 = static_state(model) if s.preload else initial_state(model)
     if s.method in ("etd4", "rk4"):
         integrate = integrate_etd4 if s.method == "etd4" else integrate_rk4
         t_all, acc, dg, vx, done, planned = integrate(
-            model, initial_state(model), dt_s=s.dt_s, duration_s=s.duration_s, sample_dt_s=1 / fs_in
+            model, y0, dt_s=s.dt_s, duration_s=s.duration_s, sample_dt_s=1 / fs_in
         )
         if done < planned:
             raise SimulationError(
@@ -168,7 +176,7 @@ def simulate(params, settings: SimSettings | None = None, *, seed: int = 0) -> S
         nfev, status, message = 4 * planned, 0, f"{s.method} reached the end"
     else:
         t_grid = np.arange(s.discard_s, s.duration_s, 1 / fs_in)
-        acc, dg, vx, nfev, status, message = _solve_ivp(model, s, t_grid)
+        acc, dg, vx, nfev, status, message = _solve_ivp(model, s, t_grid, y0)
     raw = _channels(acc, dg, vx)
     out = {}
     for name, x in raw.items():

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from shearer_doe.dynamics.contact import contact_force, mesh_stiffness_n_per_m, three_body_mu
 from shearer_doe.dynamics.friction import friction_law
 
-__all__ = ["BOOTS", "Layout", "Model", "build_model", "rhs"]
+__all__ = ["BOOTS", "Layout", "Model", "build_model", "gravity_forces", "rhs"]
 
 BOOTS = ("front_guide", "rear_guide", "front_flat", "rear_flat")
 N_Q = 24
@@ -196,6 +196,20 @@ def _dead_zone(delta: float, b: float) -> float:
     return s * (np.logaddexp(0, (delta - b) / s) - np.logaddexp(0, (-delta - b) / s))
 
 
+def gravity_forces(model: Model) -> NDArray:
+    """The weight as generalised forces (24,). The drive wheels have no lateral DOF (their
+    bearings are stiff across the face), so their lateral weight, and its moment about the
+    centre of gravity, act on the body."""
+    g = model.gravity
+    gen = model.masses * np.concatenate([g, [0, 0, 0], np.tile(g, 4), [g[0], g[1], 0] * 2])
+    for j in range(2):
+        f_z = model.masses[18 + 3 * j] * g[2]
+        r = model.wheel_points[j]
+        gen[2] += f_z
+        gen[3:6] += np.cross(r, [0.0, 0.0, f_z])
+    return gen
+
+
 def forces(t: float, y: NDArray, model: Model) -> dict:
     """Generalised forces and the contact/friction/mesh quantities at one instant."""
     p = model.p
@@ -206,14 +220,7 @@ def forces(t: float, y: NDArray, model: Model) -> dict:
     vboots = v[6:18].reshape(4, 3)
     wheels = q[18:24].reshape(2, 3)
     vwheels = v[18:24].reshape(2, 3)
-    gen = model.masses * np.concatenate(
-        [
-            model.gravity,
-            [0, 0, 0],
-            np.tile(model.gravity, 4),
-            [model.gravity[0], model.gravity[1], 0] * 2,
-        ]
-    )
+    gen = gravity_forces(model)
     f_body = np.zeros(3)
     m_body = np.zeros(3)
     bt, me = p["boot"], p["mesh"]

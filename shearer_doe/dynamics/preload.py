@@ -1,0 +1,118 @@
+"""The static pre-load: the machine at rest under its weight before the drive starts.
+
+Runs used to start from the rest geometry (boots at their attachment points, springs
+unloaded) and let the start-up transient settle during ``discard_s``. :func:`static_state`
+instead solves the statics at t = 0 (drum loads and drive still ramped to zero): every
+generalised force balanced with all velocities zero, so the body has sunk onto its boots, the
+boots are pressed onto the rails and, on a pitched face, the downhill weight is held by the
+bristle (static) friction and the locked drive. The equilibrium of a machine standing on
+sliding supports is not unique along the face (x) or in how the downhill load is shared; the
+solver takes the body's x nearest the rest geometry (a small penalty) and one bristle
+deflection for all four boots, so that static friction shares the downhill load in proportion
+to the normal forces.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import least_squares
+
+from shearer_doe.dynamics.system import N_Q, Model, initial_state
+from shearer_doe.errors import SimulationError
+
+__all__ = ["static_residual", "static_state"]
+
+_PENALTY = 1e-6  # weight of the null-space penalty against the force residual (-)
+
+
+def static_residual(model: Model, y: NDArray) -> NDArray:
+    """Generalised forces (N, N m) at ``y`` and t = 0: zero at a static equilibrium."""
+    from shearer_doe.dynamics.fast import rhs_callable
+
+    f = rhs_callable(model)
+    return f(0.0, y)[N_Q : 2 * N_Q] * model.masses
+
+
+def _sagged(model: Model, y0: NDArray) -> NDArray:
+    """Starting guess: a quarter of the weight on each boot's series springs (contacts closed,
+    so the solver starts where the contact forces have a slope)."""
+    bt = model.p["boot"]
+    k_c, k_v = bt["connection_stiffness_n_per_m"], bt["contact_stiffness_vertical_n_per_m"]
+    g_y = -model.gravity[1]
+    quarter = (model.masses[0] + model.masses[18] + model.masses[21]) * g_y / 4
+    y = y0.copy()
+    boot_load = quarter + model.masses[6:18:3] * g_y
+    y[7:18:3] -= boot_load / k_v
+    y[1] -= quarter / k_c + float(np.mean(boot_load)) / k_v
+    y[19:24:3] = y0[19:24:3] + (y[1] - y0[1])
+    return y
+
+
+def static_state(model: Model, *, tol_n: float = 1e-6) -> NDArray:
+    """The state at rest under the weight at t = 0 (velocities zero).
+
+    Parameters
+    ----------
+    model : Model
+    tol_n : float
+        Largest force residual accepted, relative to the total weight.
+
+    Returns
+    -------
+    ndarray
+        The full state ``[q, 0, z]``.
+
+    Raises
+    ------
+    SimulationError
+        When no equilibrium within ``tol_n`` is found (e.g. the machine would slide away).
+    """
+    from shearer_doe.dynamics.fast import rhs_callable
+
+    f = rhs_callable(model)
+    y0 = initial_state(model)
+    weight = float(np.sum(model.masses[:3]) / 3 + np.sum(model.masses[6:18]) / 3)
+    weight *= float(np.linalg.norm(model.gravity)) or 1.0
+    bristles = model.friction.n_states > 0
+
+    lateral = np.array([2, 8, 11, 14, 17])  # body z and boot z: free until a flank closes
+
+    def state(u):
+        y = y0.copy()
+        y[:N_Q] = u[:N_Q]
+        if bristles:  # one deflection for all four: static friction shares the downhill
+            y[2 * N_Q :] = u[N_Q]  # load in proportion to the normal forces
+        return y
+
+    def residual(u, k_lateral):
+        gen = f(0.0, state(u))[N_Q : 2 * N_Q] * model.masses
+        gen[lateral] -= k_lateral * (u[lateral] - y0[lateral])
+        # null space along the face: a 1 mm body shift weighs 1e-6 of the weight
+        return np.r_[gen / weight, _PENALTY * 1e3 * u[0]]
+
+    # continuation in a temporary lateral spring: a rolled machine must slide across its
+    # lateral clearance before a flank holds it, and the solver cannot see a force that only
+    # appears once that gap closes; the spring carries it there, then is released
+    u = np.r_[_sagged(model, y0)[:N_Q], 0.0]
+    for k_lateral in (1e4, 1e2, 1.0, 0.0):
+        sol = least_squares(
+            residual,
+            u,
+            args=(k_lateral,),
+            method="lm",
+            xtol=1e-13,
+            ftol=1e-13,
+            gtol=1e-13,
+            max_nfev=400,
+        )
+        u = sol.x
+    y = state(sol.x)
+    worst = float(np.max(np.abs(residual(sol.x, 0.0)[:N_Q])))
+    if not worst <= tol_n:
+        raise SimulationError(
+            f"static pre-load: no equilibrium found (largest force residual {worst:.2g} of "
+            f"the weight; {sol.message})",
+            status=int(sol.status),
+        )
+    return y

@@ -1,0 +1,96 @@
+"""The static pre-load against statics: the contact forces carry the weight, static friction
+or the locked drive holds the downhill component, and a run started there does not move."""
+
+import math
+
+import numpy as np
+import pytest
+
+from shearer_doe.dynamics import load_parameters, scale_parameters, with_overrides
+from shearer_doe.dynamics.fast import integrate_etd4, rhs_callable
+from shearer_doe.dynamics.preload import static_state
+from shearer_doe.dynamics.system import N_Q, build_model, initial_state
+
+MODEL = scale_parameters(load_parameters({}))[0]
+QUIET = {  # no excitation and no drive: what is left is the weight
+    "excitation.front_drum_load_scale": 0.0,
+    "excitation.rear_drum_load_scale": 0.0,
+    "operation.haulage_speed_m_min": 0.0,
+}
+
+
+def _weight_n(p) -> float:
+    m = p["body"]["mass_kg"] + 2 * p["boot"]["guide_mass_kg"] + 2 * p["boot"]["flat_mass_kg"]
+    m += 2 * p["mesh"]["wheel_mass_kg"]
+    return m * p["operation"]["gravity_m_s2"]
+
+
+def _forces(model, y):
+    f = rhs_callable(model)
+    f(0.0, y)
+    return f.diag.copy()  # normal (4), friction (4), mesh (2)
+
+
+def test_level_machine_rests_on_its_four_boots_with_the_whole_weight():
+    m = build_model(MODEL, duration_s=0.5, seed=0)
+    d = _forces(m, static_state(m))
+    assert d[:4].sum() == pytest.approx(_weight_n(MODEL), rel=1e-6)
+    assert np.all(d[:4] > 0)  # every boot on its rail
+    np.testing.assert_allclose(d[4:], 0.0, atol=1e-4)  # nothing pulls along the face
+
+
+@pytest.mark.parametrize("pitch_deg", [4.0, 8.0])
+def test_pitched_machine_static_friction_holds_the_downhill_weight(pitch_deg):
+    p = with_overrides(MODEL, {"condition.pitch_deg": pitch_deg})
+    m = build_model(p, duration_s=0.5, seed=0)
+    d = _forces(m, static_state(m))
+    w, a = _weight_n(p), math.radians(pitch_deg)
+    assert d[4:8].sum() == pytest.approx(w * math.sin(a), rel=1e-5)
+    assert d[:4].sum() == pytest.approx(w * math.cos(a), rel=1e-5)
+    np.testing.assert_allclose(d[4:8] / d[:4], math.tan(a), rtol=1e-4)  # shared as N_i
+
+
+def test_coulomb_friction_is_zero_at_rest_so_the_drive_holds_the_machine():
+    p = with_overrides(MODEL, {"condition.pitch_deg": 8.0, "friction.law": "coulomb"})
+    m = build_model(p, duration_s=0.5, seed=0)
+    d = _forces(m, static_state(m))
+    alpha = math.radians(p["mesh"]["pressure_angle_deg"])
+    assert d[8:].sum() * math.cos(alpha) == pytest.approx(
+        _weight_n(p) * math.sin(math.radians(8.0)), rel=1e-5
+    )
+
+
+def test_rolled_machine_leans_on_a_guiding_boot_flank():
+    p = with_overrides(MODEL, {"condition.roll_deg": 5.0})
+    m = build_model(p, duration_s=0.5, seed=0)
+    y = static_state(m)
+    d = _forces(m, y)
+    w, b = _weight_n(p), math.radians(5.0)
+    # the flat boots carry only vertical load; the guiding boots add the lateral component
+    lateral = d[:2].sum() + d[2:4].sum() - w * math.cos(b)
+    assert lateral == pytest.approx(w * math.sin(b), rel=1e-3)
+    c_l = p["boot"]["clearance_lateral_m"]
+    assert abs(y[2] - initial_state(m)[2]) > c_l  # the body slid across the clearance
+
+
+def test_a_run_started_from_the_preload_stays_at_rest():
+    """No excitation, no drive: from the pre-load nothing moves; from the unloaded rest
+    geometry the machine drops onto its springs (the start-up transient it replaces)."""
+    m = build_model(with_overrides(MODEL, QUIET), duration_s=0.05, seed=0)
+    runs = {}
+    for name, y0 in (("preload", static_state(m)), ("rest", initial_state(m))):
+        _, acc, diag, _, done, planned = integrate_etd4(
+            m, y0, dt_s=1.25e-5, duration_s=0.05, sample_dt_s=1e-4
+        )
+        assert done == planned
+        runs[name] = (np.abs(acc).max(), np.ptp(diag[:, :4].sum(axis=1)))
+    g, w = MODEL["operation"]["gravity_m_s2"], _weight_n(MODEL)
+    assert runs["preload"][0] < 1e-4 * g and runs["preload"][1] < 1e-6 * w
+    assert runs["rest"][1] > 0.5 * w  # the contact forces build up from zero
+
+
+def test_the_preload_residual_is_checked():
+    m = build_model(MODEL, duration_s=0.5, seed=0)
+    y = static_state(m)
+    f = rhs_callable(m)
+    assert np.abs(f(0.0, y)[N_Q : 2 * N_Q]).max() < 1e-5
