@@ -2,14 +2,21 @@
 
 Runs used to start from the rest geometry (boots at their attachment points, springs
 unloaded) and let the start-up transient settle during ``discard_s``. :func:`static_state`
-instead solves the statics at t = 0 (drum loads and drive still ramped to zero): every
-generalised force balanced with all velocities zero, so the body has sunk onto its boots, the
-boots are pressed onto the rails and, on a pitched face, the downhill weight is held by the
-bristle (static) friction and the locked drive. The equilibrium of a machine standing on
-sliding supports is not unique along the face (x) or in how the downhill load is shared; the
-solver takes the body's x nearest the rest geometry (a small penalty) and one bristle
-deflection for all four boots, so that static friction shares the downhill load in proportion
-to the normal forces.
+instead solves the statics at t = 0 under the weight (the drive and the drum loads are ramped
+up from zero afterwards): every generalised force balanced with all velocities zero, so the
+body has sunk onto its boots, the boots are pressed onto the rails and the downhill weight is
+held by the bristle (static) friction up to mu_s N, the rest by the locked drive.
+
+model.md §7 suggests including the mean drum loads. With the default 1:10 loads that statics
+has no solution: the drums' lateral mean load (2 x 338 N against a 557 N machine) reacts at
+the guiding-boot flanks below the centre of gravity, and the roll moment it leaves can only be
+balanced by pulling the flat boots down onto the shovel plate, which a unilateral contact
+cannot do (measured: the continuation in the drum load stalls at 5/8 of it on the roll-moment
+residual). So the drum loads ramp in with the drive, as before. The equilibrium
+of a machine standing on sliding supports is not unique along the face (x) or in how the
+downhill load is shared; the solver takes the body's x nearest the rest geometry (a small
+penalty) and one bristle deflection for all four boots, so that static friction shares the
+load in proportion to the normal forces.
 """
 
 from __future__ import annotations
@@ -49,6 +56,32 @@ def _sagged(model: Model, y0: NDArray) -> NDArray:
     return y
 
 
+def _solve(residual, u):
+    # continuation in a temporary lateral spring: a rolled machine must slide across its
+    # lateral clearance before a flank holds it, and the solver cannot see a force that only
+    # appears once that gap closes; the spring carries it there, then is released
+    for k_lateral in (1e4, 1e2, 1.0, 0.0):
+        sol = least_squares(
+            residual,
+            u,
+            args=(k_lateral,),
+            method="lm",
+            xtol=1e-13,
+            ftol=1e-13,
+            gtol=1e-13,
+            max_nfev=400,
+        )
+        u = sol.x
+    return sol
+
+
+def _bristle_limit(model: Model) -> float:
+    """Largest static bristle deflection, m: sigma0 z = mu_s (the LuGre stick limit g(0))."""
+    f = model.friction
+    sigma0 = getattr(f, "sigma0_per_m", 0.0)
+    return f.mu_static / sigma0 if sigma0 > 0 else np.inf
+
+
 def static_state(model: Model, *, tol_n: float = 1e-6) -> NDArray:
     """The state at rest under the weight at t = 0 (velocities zero).
 
@@ -70,7 +103,6 @@ def static_state(model: Model, *, tol_n: float = 1e-6) -> NDArray:
     """
     from shearer_doe.dynamics.fast import rhs_callable
 
-    f = rhs_callable(model)
     y0 = initial_state(model)
     weight = float(np.sum(model.masses[:3]) / 3 + np.sum(model.masses[6:18]) / 3)
     weight *= float(np.linalg.norm(model.gravity)) or 1.0
@@ -78,12 +110,17 @@ def static_state(model: Model, *, tol_n: float = 1e-6) -> NDArray:
 
     lateral = np.array([2, 8, 11, 14, 17])  # body z and boot z: free until a flank closes
 
+    fixed_z = [None]  # a saturated bristle deflection, once static friction is exhausted
+
     def state(u):
         y = y0.copy()
         y[:N_Q] = u[:N_Q]
         if bristles:  # one deflection for all four: static friction shares the downhill
-            y[2 * N_Q :] = u[N_Q]  # load in proportion to the normal forces
+            # load in proportion to the normal forces
+            y[2 * N_Q :] = u[N_Q] if fixed_z[0] is None else fixed_z[0]
         return y
+
+    f = rhs_callable(model)
 
     def residual(u, k_lateral):
         gen = f(0.0, state(u))[N_Q : 2 * N_Q] * model.masses
@@ -91,22 +128,12 @@ def static_state(model: Model, *, tol_n: float = 1e-6) -> NDArray:
         # null space along the face: a 1 mm body shift weighs 1e-6 of the weight
         return np.r_[gen / weight, _PENALTY * 1e3 * u[0]]
 
-    # continuation in a temporary lateral spring: a rolled machine must slide across its
-    # lateral clearance before a flank holds it, and the solver cannot see a force that only
-    # appears once that gap closes; the spring carries it there, then is released
     u = np.r_[_sagged(model, y0)[:N_Q], 0.0]
-    for k_lateral in (1e4, 1e2, 1.0, 0.0):
-        sol = least_squares(
-            residual,
-            u,
-            args=(k_lateral,),
-            method="lm",
-            xtol=1e-13,
-            ftol=1e-13,
-            gtol=1e-13,
-            max_nfev=400,
-        )
-        u = sol.x
+    z_max = _bristle_limit(model) if bristles else np.inf
+    sol = _solve(residual, u)
+    if bristles and abs(sol.x[N_Q]) > z_max:  # beyond static friction: the locked drive
+        fixed_z[0] = float(np.copysign(z_max, sol.x[N_Q]))  # holds the rest
+        sol = _solve(residual, sol.x)
     y = state(sol.x)
     worst = float(np.max(np.abs(residual(sol.x, 0.0)[:N_Q])))
     if not worst <= tol_n:

@@ -32,7 +32,7 @@ def _forces(model, y):
 
 
 def test_level_machine_rests_on_its_four_boots_with_the_whole_weight():
-    m = build_model(MODEL, duration_s=0.5, seed=0)
+    m = build_model(with_overrides(MODEL, QUIET), duration_s=0.5, seed=0)
     d = _forces(m, static_state(m))
     assert d[:4].sum() == pytest.approx(_weight_n(MODEL), rel=1e-6)
     assert np.all(d[:4] > 0)  # every boot on its rail
@@ -41,7 +41,7 @@ def test_level_machine_rests_on_its_four_boots_with_the_whole_weight():
 
 @pytest.mark.parametrize("pitch_deg", [4.0, 8.0])
 def test_pitched_machine_static_friction_holds_the_downhill_weight(pitch_deg):
-    p = with_overrides(MODEL, {"condition.pitch_deg": pitch_deg})
+    p = with_overrides(MODEL, {**QUIET, "condition.pitch_deg": pitch_deg})
     m = build_model(p, duration_s=0.5, seed=0)
     d = _forces(m, static_state(m))
     w, a = _weight_n(p), math.radians(pitch_deg)
@@ -51,7 +51,7 @@ def test_pitched_machine_static_friction_holds_the_downhill_weight(pitch_deg):
 
 
 def test_coulomb_friction_is_zero_at_rest_so_the_drive_holds_the_machine():
-    p = with_overrides(MODEL, {"condition.pitch_deg": 8.0, "friction.law": "coulomb"})
+    p = with_overrides(MODEL, {**QUIET, "condition.pitch_deg": 8.0, "friction.law": "coulomb"})
     m = build_model(p, duration_s=0.5, seed=0)
     d = _forces(m, static_state(m))
     alpha = math.radians(p["mesh"]["pressure_angle_deg"])
@@ -61,12 +61,13 @@ def test_coulomb_friction_is_zero_at_rest_so_the_drive_holds_the_machine():
 
 
 def test_rolled_machine_leans_on_a_guiding_boot_flank():
-    p = with_overrides(MODEL, {"condition.roll_deg": 5.0})
+    p = with_overrides(MODEL, {**QUIET, "condition.roll_deg": 5.0})
     m = build_model(p, duration_s=0.5, seed=0)
     y = static_state(m)
     d = _forces(m, y)
     w, b = _weight_n(p), math.radians(5.0)
     # the flat boots carry only vertical load; the guiding boots add the lateral component
+    # (the wheels' lateral weight included: it rides on the body)
     lateral = d[:2].sum() + d[2:4].sum() - w * math.cos(b)
     assert lateral == pytest.approx(w * math.sin(b), rel=1e-3)
     c_l = p["boot"]["clearance_lateral_m"]
@@ -87,6 +88,20 @@ def test_a_run_started_from_the_preload_stays_at_rest():
     g, w = MODEL["operation"]["gravity_m_s2"], _weight_n(MODEL)
     assert runs["preload"][0] < 1e-4 * g and runs["preload"][1] < 1e-6 * w
     assert runs["rest"][1] > 0.5 * w  # the contact forces build up from zero
+
+
+def test_static_friction_saturates_at_mu_s_and_the_drive_takes_the_rest():
+    """Pitch 20°: tan 20° = 0.36 > mu_s = 0.3 (dry LuGre defaults), so the bristles stop at
+    sigma0 z = mu_s and the mesh carries the remainder of the downhill weight."""
+    p = with_overrides(MODEL, {**QUIET, "condition.pitch_deg": 20.0})
+    m = build_model(p, duration_s=0.5, seed=0)
+    mu_s = m.friction.mu_static
+    assert math.tan(math.radians(20.0)) > mu_s
+    d = _forces(m, static_state(m))
+    np.testing.assert_allclose(d[4:8], mu_s * d[:4], rtol=1e-6)
+    alpha = math.radians(p["mesh"]["pressure_angle_deg"])
+    along = d[4:8].sum() + d[8:].sum() * math.cos(alpha)
+    assert along == pytest.approx(_weight_n(p) * math.sin(math.radians(20.0)), rel=1e-5)
 
 
 def test_the_preload_residual_is_checked():
