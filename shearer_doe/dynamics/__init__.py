@@ -7,9 +7,10 @@
   Hunt-Crossley / Lankarani-Nikravesh damping, Hertz line contact, three-body friction, pin-rack
   mesh stiffness with backlash;
 * ``system``: the equations in numpy (the reference), ``fast``: the same equations compiled
-  with numba and a fixed-step RK4, ``simulate``: one run with anti-aliased outputs.
+  with numba and the fixed-step integrators (exponential ETDRK4, classic RK4), ``preload``:
+  the static equilibrium a run starts from, ``simulate``: one run with anti-aliased outputs.
 
-Not yet (issue #4): contact-area models under tilt, the static pre-load, an implicit step.
+Not yet (issue #4): contact-area models under tilt, lateral friction from swing.
 """
 
 from shearer_doe.dynamics.params import load_parameters as load_parameters

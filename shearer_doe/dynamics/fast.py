@@ -1,8 +1,13 @@
-"""The compiled right-hand side and a fixed-step RK4 integrator (numba).
+"""The compiled right-hand side and two fixed-step integrators (numba).
 
 :func:`rhs_fast` evaluates exactly the equations of :mod:`shearer_doe.dynamics.system` (a test
-compares the two at random states); :func:`integrate_rk4` steps them with a fixed step and
-writes the boot accelerations and the contact, friction and mesh forces at every output sample.
+compares the two at random states, to round-off: the kernels are built with fastmath
+contraction and reassociation, never with the no-NaN/no-inf assumptions, so divergence is
+still detected). :func:`integrate_etd4` (exponential RK4, the default) and
+:func:`integrate_rk4` step them with a fixed step and write the boot accelerations and the
+contact, friction and mesh forces at every output sample, from the stage-one derivative
+already computed (no extra evaluation per sample). :func:`stiff_rates` gives ETDRK4 its
+diagonal linear part.
 """
 
 from __future__ import annotations
@@ -473,10 +478,12 @@ def _run(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
 
 @njit(cache=True, fastmath=FM)
 def _phis(z):
-    """phi_1, phi_2, phi_3 of z (phi_k(z) = sum_n z^n / (n + k)!), without cancellation."""
-    if abs(z) < 0.5:
+    """phi_1, phi_2, phi_3 of z (phi_k(z) = sum_n z^n / (n + k)!), without cancellation:
+    10 Taylor terms below |z| = 0.2 (truncation < 3e-15), the recurrences above (their
+    cancellation error eps/|z|^3 < 3e-14 there)."""
+    if abs(z) < 0.2:
         a, p1, p2, p3 = 1.0, 0.0, 0.0, 0.0
-        for n in range(16):  # a = z^n / (n + 1)!
+        for n in range(10):  # a = z^n / (n + 1)!
             p1 += a
             p2 += a / (n + 2)
             p3 += a / ((n + 2) * (n + 3))
@@ -498,9 +505,10 @@ def _etd_coefficients(lam, h, e, e2, q, f1, f2, f3):
             f1[k] = f2[k] = f3[k] = h / 6
             continue
         z = -a * h
-        e2[k] = math.exp(0.5 * z)
+        em1 = math.expm1(0.5 * z)
+        e2[k] = 1.0 + em1
         e[k] = e2[k] * e2[k]
-        q[k] = 0.5 * h * _phis(0.5 * z)[0]
+        q[k] = -em1 / a  # (h/2) phi_1(z/2), accurate for small z through expm1
         p1, p2, p3 = _phis(z)
         f1[k] = h * (p1 - 3 * p2 + 4 * p3)
         f2[k] = h * (p2 - 2 * p3)

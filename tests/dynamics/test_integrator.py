@@ -270,3 +270,20 @@ def test_body_bounce_decays_at_the_closed_form_rate(method):
     ev = np.linalg.eigvals(a)
     slow = ev[np.argmin(np.abs(ev.imag - 2 * np.pi * 212) + 1e9 * (ev.imag <= 0))]
     assert sigma_measured == pytest.approx(-slow.real, rel=0.1)
+
+
+@pytest.mark.parametrize("z", ["-1e-9", "-0.01", "-0.19", "-0.2", "-0.21", "-0.5", "-3", "-40"])
+def test_etd_phi_functions_match_their_exact_series(z):
+    """phi_k(z) = sum z^n/(n+k)!, summed in exact rational arithmetic (60 terms)."""
+    from fractions import Fraction
+
+    from shearer_doe.dynamics.fast import _phis
+
+    zq = Fraction(z)
+    if abs(zq) > 1:  # the series converges slowly there: use the closed forms in floats
+        e = math.exp(float(zq))
+        zf = float(zq)
+        exact = [(e - 1) / zf, (e - 1 - zf) / zf**2, (e - 1 - zf - zf**2 / 2) / zf**3]
+    else:
+        exact = [float(sum(zq**n / math.factorial(n + k) for n in range(60))) for k in (1, 2, 3)]
+    np.testing.assert_allclose(_phis(float(zq)), exact, rtol=1e-13)
