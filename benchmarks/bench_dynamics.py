@@ -1,5 +1,5 @@
-"""Simulation speed on the 1:10 default (12 boot channels at 10 kHz): the compiled ETDRK4
-(default) and RK4 integrators against a straightforward solve_ivp (LSODA) on the numpy
+"""Simulation speed on the 1:10 default (12 boot channels at 10 kHz): the compiled RK4
+(default) and ETDRK4 integrators against a straightforward solve_ivp (LSODA) on the numpy
 right-hand side of the same equations; then the whole thesis L16 (16 runs x 10 s) end to end
 through ``simulate`` on the machine's cores.
 
@@ -23,7 +23,7 @@ from shearer_doe.simulation_runs import simulate_experiment
 
 SIM_S = 10.0
 BASE_S = 0.01
-RK4_STABLE_DT_S = 5e-6  # RK4's step on the thesis L16 (10 µs diverged on run 12)
+ETD_DT_S = 1.25e-5  # etd4's step for the y/z channels (x under heavy stick-slip: 6.25 µs)
 L16 = Path(__file__).resolve().parents[1] / "experiments" / "thesis-l16" / "experiment.toml"
 
 
@@ -65,19 +65,19 @@ def run() -> list[str]:
     params = scale_parameters(load_parameters({}))[0]
     for method in ("etd4", "rk4"):  # compile outside the timings
         simulate(params, SimSettings(duration_s=0.05, discard_s=0.0, method=method))
-    etd, n = _timed(params)
-    rk4, _ = _timed(params, method="rk4", dt_s=RK4_STABLE_DT_S)
+    rk4, n = _timed(params)
+    etd, _ = _timed(params, method="etd4", dt_s=ETD_DT_S)
     base = _baseline_per_simulated_s(params) * SIM_S
     l16 = _thesis_l16_s()
     default = SimSettings()
     return [
         f"1:10 model, {SIM_S:g} s simulated, 12 boot channels at 10 kHz ({n} samples each)",
-        f"etd4 (dt {default.dt_s * 1e6:g} µs, default): {etd:.1f} s wall, real-time factor "
-        f"{SIM_S / etd:.2f} (target >= 10)",
-        f"rk4 (dt {RK4_STABLE_DT_S * 1e6:g} µs): {rk4:.1f} s wall, real-time factor "
-        f"{SIM_S / rk4:.2f}; etd4 / rk4 ratio {etd / rk4:.3f}",
+        f"{default.method} (dt {default.dt_s * 1e6:g} µs, default): {rk4:.1f} s wall, "
+        f"real-time factor {SIM_S / rk4:.2f} (target >= 10)",
+        f"etd4 (dt {ETD_DT_S * 1e6:g} µs): {etd:.1f} s wall, real-time factor "
+        f"{SIM_S / etd:.2f}; etd4 / rk4 ratio {etd / rk4:.3f}",
         f"numpy rhs + solve_ivp LSODA: {base / SIM_S:.0f} s wall per simulated s; "
-        f"etd4 / baseline ratio {etd / base:.5f}",
+        f"rk4 / baseline ratio {rk4 / base:.5f}",
         f"thesis L16 (16 runs x {SIM_S:g} s) through simulate on {os.cpu_count()} workers: "
         f"{l16:.0f} s wall (target < 60 s)",
     ]

@@ -40,6 +40,7 @@ SIM_KEYS = (
     "max_step_s",
     "oversample",
     "preload",
+    "max_rotation_rad",
 )
 
 
@@ -52,6 +53,7 @@ def simulation_settings(spec, *, duration_s: float | None = None) -> SimSettings
     """The ``[simulation]`` table as :class:`SimSettings` (unknown keys are errors)."""
     raw = dict(spec.simulation)
     raw.pop("common_random_numbers", None)
+    raw.pop("parameters", None)
     unknown = sorted(set(raw) - set(SIM_KEYS))
     if unknown:
         raise ConfigError(
@@ -125,6 +127,8 @@ def _execute(job: RunJob) -> tuple[int, str]:
                 if name == "speed_m_s"
                 else "-"
                 if name.startswith("stick_")
+                else "rad"
+                if name.endswith("_rad")
                 else "N"
             )
         f.attrs.update(
@@ -161,6 +165,22 @@ def _jobs(plan: Plan, path: str | Path, outdir: Path, runs, duration_s) -> list[
     if not spec.model:
         raise ConfigError(f"{path}: `model` must name a parameter file for simulation.")
     base = read_parameters(spec.model)
+    fixed = spec.simulation.get("parameters", {})
+    if not isinstance(fixed, dict):
+        raise ConfigError(
+            f"{path}: `simulation.parameters` must be a table of parameter overrides; "
+            f"got {fixed!r}."
+        )
+    flat = {}
+    for key, value in fixed.items():  # "section.key" = v, or section = { key = v }
+        if isinstance(value, dict):
+            flat.update({f"{key}.{k}": v for k, v in value.items()})
+        else:
+            flat[key] = value
+    try:  # the same overrides for every run (e.g. how the lab excites the prototype)
+        base = with_overrides(base, flat)
+    except InvalidParameterError as exc:
+        raise ConfigError(f"{path}: `simulation.parameters`: {exc}") from None
     settings = simulation_settings(spec, duration_s=duration_s).to_dict()
     wanted = list(plan.table["run"]) if runs is None else list(runs)
     unknown = sorted(set(wanted) - set(plan.table["run"]))

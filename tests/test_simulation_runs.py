@@ -123,3 +123,22 @@ def test_dask_scheduler_gives_the_same_recordings(tmp_path):
         np.testing.assert_array_equal(
             fd["channels/front_flat_z"][()], fp["channels/front_flat_z"][()]
         )
+
+
+def test_fixed_simulation_parameters_reach_every_run(tmp_path, capsys):
+    """`[simulation.parameters]`: one set of overrides for every run (the sweeps excite the
+    prototype with drum loads scaled like its weight); a wrong key is a one-line error."""
+    from shearer_doe.simulation_runs import _jobs
+    from shearer_doe.workflow import plan_experiment
+
+    exp = ROOT / "experiments" / "pitch-sweep" / "experiment.toml"
+    jobs = _jobs(plan_experiment(exp), exp, tmp_path, None, None)
+    assert {j.params["excitation"]["front_drum_load_scale"] for j in jobs} == {0.1}
+    assert sorted(j.params["condition"]["pitch_deg"] for j in jobs) == [0, 3, 6, 9, 12]
+    bad = tmp_path / "bad.toml"
+    text = exp.read_text().replace("excitation.front_drum_load_scale", "excitation.drum_scale")
+    bad.write_text(text.replace('"../../model/', f'"{ROOT}/model/'))
+    assert main(["simulate", str(bad), "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "simulation.parameters" in err and "drum_scale" in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "out" / "recordings").exists()

@@ -17,6 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
+from shearer_doe.dynamics.patch import face_contact
 from shearer_doe.dynamics.system import N_Q, Model, gravity_forces
 
 __all__ = [
@@ -70,8 +71,15 @@ __all__ = [
     RAIL_X0,
     RAIL_DX,
     DRUM_DT,
-    N_LAW,
-) = range(40)
+    AREA,
+    GUIDE_A,
+    GUIDE_B,
+    FLAT_A,
+    FLAT_B,
+    FLAT_FREE,
+    GUIDE_FREE,
+    N_PAR,
+) = range(47)
 FM = {"nsz", "arcp", "contract", "afn", "reassoc"}
 _LAWS = {"coulomb": 0.0, "stribeck": 1.0, "lugre": 2.0}
 
@@ -82,7 +90,7 @@ def pack(model: Model) -> dict:
     bt, me, fr = p["boot"], p["mesh"], p["friction"]
     f = model.friction
     chi = 3 * (1 - bt["restitution"] ** 2) / (4 * bt["impact_velocity_m_s"])
-    vec = np.zeros(40)
+    vec = np.zeros(N_PAR)
     vec[[K_C, C_C, K_V, K_L, N_EXP]] = (
         bt["connection_stiffness_n_per_m"],
         bt["connection_damping_n_s_per_m"],
@@ -124,6 +132,15 @@ def pack(model: Model) -> dict:
     vec[[OMEGA, RAMP]] = model.omega_rad_s, model.ramp_s
     vec[RAIL_X0], vec[RAIL_DX] = model.rail_x[0], model.rail_x[1] - model.rail_x[0]
     vec[DRUM_DT] = model.drum_time[1] - model.drum_time[0]
+    vec[AREA] = 1.0 if bt["contact_area"] == "winkler" else 0.0
+    vec[[GUIDE_A, GUIDE_B, FLAT_A, FLAT_B]] = (
+        bt["guide_face_length_m"],
+        bt["guide_face_width_m"],
+        bt["flat_face_length_m"],
+        bt["flat_face_width_m"],
+    )
+    vec[FLAT_FREE] = 1.0 if bt["flat_pin"] == "free" else 0.0
+    vec[GUIDE_FREE] = 1.0 if bt["guide_pin"] == "free" else 0.0
     gvec = gravity_forces(model)
     return {
         "par": vec,
@@ -201,19 +218,52 @@ def _contact_rate(delta, ddot, k, chi, n):
     return chi * pen if k * pen + chi * pen * ddot > 0 else 0.0
 
 
+@njit(cache=True, fastmath=FM)
+def _slope(x0, dx, arr, x):
+    """Slope of the piecewise-linear profile of :func:`_interp` (0 beyond its ends)."""
+    u = (x - x0) / dx
+    i = int(math.floor(u))  # noqa: RUF046 (numba typing)
+    if i < 0 or i >= arr.size - 1:
+        return 0.0
+    return (arr[i + 1] - arr[i]) / dx
+
+
+@njit(cache=True, inline="always", fastmath=FM)
+def _top_contact(i, y, par, rail_y, d0, ddot):
+    """Top-face force of boot ``i`` (N), its moments on the body about x and z (N m) and its
+    damping coefficient (N s/m): the Winkler face under the relative tilt (along x: rail
+    slope minus body pitch, unless the boot turns freely on its pin/shaft; across: body
+    roll, which every boot follows), or the point law."""
+    kv, chv = par[K_V], par[CHI_V]
+    if par[AREA] == 0.0:
+        return (
+            _contact(d0, ddot, kv, chv, par[N_EXP]),
+            0.0,
+            0.0,
+            _contact_rate(d0, ddot, kv, chv, par[N_EXP]),
+        )
+    if i < 2:
+        a, b, t_xi = par[GUIDE_A], par[GUIDE_B], 1.0 - par[GUIDE_FREE]
+    else:
+        a, b, t_xi = par[FLAT_A], par[FLAT_B], 1.0 - par[FLAT_FREE]
+    if t_xi != 0.0:  # a boot free on its pin or shaft turns and follows the rail in pitch
+        t_xi = _slope(par[RAIL_X0], par[RAIL_DX], rail_y[0], y[6 + 3 * i]) - y[5]
+    return face_contact(a, b, kv, chv / kv, d0, t_xi, y[3], ddot)
+
+
 @njit(cache=True, inline="always", fastmath=FM)
 def _boot_contacts(i, y, par, rail_y, rail_lat):
-    """Normal forces of boot ``i`` (top, hook, goaf flank, face flank; N) and its contact
-    damping coefficients in y and z (N s/m). Flat boots (i >= 2) only touch on top."""
+    """Normal forces of boot ``i`` (top, hook, goaf flank, face flank; N), the top face's
+    moments on the body (about x, z; N m) and its contact damping coefficients in y and z
+    (N s/m). Flat boots (i >= 2) only touch on top."""
     j = 6 + 3 * i
     rbx, rby, rbz = y[j], y[j + 1], y[j + 2]
     vby, vbz = y[N_Q + j + 1], y[N_Q + j + 2]
     kv, chv, kl, chl, n = par[K_V], par[CHI_V], par[K_L], par[CHI_L], par[N_EXP]
     yr = par[Y_RAIL] + _interp(par[RAIL_X0], par[RAIL_DX], rail_y[0], rbx)
-    n_top = _contact(yr - rby, -vby, kv, chv, n)
-    c_y = _contact_rate(yr - rby, -vby, kv, chv, n)
+    n_top, m_x, m_z, c_y = _top_contact(i, y, par, rail_y, yr - rby, -vby)
     if i >= 2:
-        return n_top, 0.0, 0.0, 0.0, c_y, 0.0
+        return n_top, 0.0, 0.0, 0.0, m_x, m_z, c_y, 0.0
     d_hook = rby - yr - par[CLR_V]
     n_hook = _contact(d_hook, vby, kv, chv, n)
     c_y += _contact_rate(d_hook, vby, kv, chv, n)
@@ -222,7 +272,7 @@ def _boot_contacts(i, y, par, rail_y, rail_lat):
     n_goaf = _contact(d_goaf, vbz, kl, chl, n)
     n_face = _contact(d_face, -vbz, kl, chl, n)
     c_z = _contact_rate(d_goaf, vbz, kl, chl, n) + _contact_rate(d_face, -vbz, kl, chl, n)
-    return n_top, n_hook, n_goaf, n_face, c_y, c_z
+    return n_top, n_hook, n_goaf, n_face, m_x, m_z, c_y, c_z
 
 
 @njit(cache=True, fastmath=FM)
@@ -292,7 +342,7 @@ def stiff_rates(y, ydot, h, par, masses, rail_y, rail_lat, lam):
     cc = par[C_C]
     for i in range(4):
         j = 6 + 3 * i
-        n_top, n_hook, n_goaf, n_face, c_y, c_z = _boot_contacts(i, y, par, rail_y, rail_lat)
+        n_top, n_hook, n_goaf, n_face, _, _, c_y, c_z = _boot_contacts(i, y, par, rail_y, rail_lat)
         total = n_top + n_hook + n_goaf + n_face
         reach = 2.0 * abs(ydot[N_Q + j]) * h  # how far v_x can move within the step
         c_x, r_z = _friction_rates(par, y[N_Q + j], total, y[2 * N_Q + i], reach)
@@ -355,7 +405,9 @@ def rhs_fast(
         mbx += pty * (-fcz) - ptz * (-fcy)
         mby += ptz * (-fcx) - ptx * (-fcz)
         mbz += ptx * (-fcy) - pty * (-fcx)
-        n_top, n_hook, n_goaf, n_face, _, _ = _boot_contacts(i, y, par, rail_y, rail_lat)
+        n_top, n_hook, n_goaf, n_face, m_x, m_z, _, _ = _boot_contacts(i, y, par, rail_y, rail_lat)
+        mbx += m_x
+        mbz += m_z
         fy_extra = n_top - n_hook
         fz_extra = n_face - n_goaf
         total = n_top + n_hook + n_goaf + n_face
@@ -440,7 +492,7 @@ def rhs_fast(
         out[N_Q + k] /= masses[k]
 
 
-@njit(cache=True, fastmath=FM)
+@njit(cache=True)  # no fastmath here: reassociation folds the finiteness test away
 def _run(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
     y = y0.copy()
     n = y.size
@@ -457,6 +509,8 @@ def _run(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
             out_diag[rec, :] = diag
             for i in range(4):
                 out_vx[rec, i] = y[N_Q + 6 + 3 * i]
+            for k in range(3):
+                out_vx[rec, 4 + k] = y[3 + k]
             rec += 1
         for k in range(n):
             tmp[k] = y[k] + h * k1[k]
@@ -515,7 +569,7 @@ def _etd_coefficients(lam, h, e, e2, q, f1, f2, f3):
         f3[k] = h * (4 * p3 - p2)
 
 
-@njit(cache=True, fastmath=FM)
+@njit(cache=True)  # no fastmath here: reassociation folds the finiteness test away
 def _run_etd(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
     y = y0.copy()
     n = y.size
@@ -534,6 +588,8 @@ def _run_etd(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
             out_diag[rec, :] = diag
             for i in range(4):
                 out_vx[rec, i] = y[N_Q + 6 + 3 * i]
+            for k in range(3):
+                out_vx[rec, 4 + k] = y[3 + k]
             rec += 1
         stiff_rates(y, nu, dt, par, masses, ry, rl, lam)
         _etd_coefficients(lam, dt, e, e2, q, f1, f2, f3)
@@ -566,7 +622,7 @@ def _integrate(runner, model, y0, dt_s, duration_s, sample_dt_s):
     n_out = (n_steps + every - 1) // every
     acc = np.zeros((n_out, 12))
     diag = np.zeros((n_out, 10))
-    vx = np.zeros((n_out, 4))
+    vx = np.zeros((n_out, 7))
     args = rhs_args(model)
     _, done = runner(np.asarray(y0, dtype=np.float64), dt_s, n_steps, every, args, acc, diag, vx)
     t = np.arange(n_out) * every * dt_s
@@ -594,6 +650,7 @@ def integrate_rk4(model: Model, y0, *, dt_s: float, duration_s: float, sample_dt
 
     Returns
     -------
-    (t, acc (n, 12), diag (n, 10), vx (n, 4), steps_done, steps_planned)
+    (t, acc (n, 12), diag (n, 10), state (n, 7), steps_done, steps_planned)
+        ``state``: the boots' x velocities (m/s), then the body's roll, yaw and pitch (rad).
     """
     return _integrate(_run, model, y0, dt_s, duration_s, sample_dt_s)

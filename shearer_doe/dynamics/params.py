@@ -55,6 +55,19 @@ SCHEMA: dict[str, dict[str, Param]] = {
         "impact_velocity_m_s": _p(0.05, "m/s", "R", "reference approach speed v- of the damping"),
         "clearance_vertical_m": _p(0.003, "m", "E", "guiding boot hook clearance"),
         "clearance_lateral_m": _p(0.003, "m", "E", "guiding boot flank clearance"),
+        "contact_area": _p(
+            "winkler", "-", "R", "top-face model: winkler (area integral under tilt) or point"
+        ),
+        "guide_face_length_m": _p(0.5, "m", "E", "guiding boot sliding face, along the face x"),
+        "guide_face_width_m": _p(0.1, "m", "E", "guiding boot sliding face, across it (z)"),
+        "flat_face_length_m": _p(0.4, "m", "E", "flat boot sliding face, along the face x"),
+        "flat_face_width_m": _p(0.2, "m", "E", "flat boot sliding face, across it (z)"),
+        "guide_pin": _p(
+            "free", "-", "R", "guiding boot on its wheel shaft: free (self-aligns) or seized"
+        ),
+        "flat_pin": _p(
+            "free", "-", "R", "flat boot pin: free (self-aligns in pitch) or seized (tilts)"
+        ),
     },
     "friction": {
         "law": _p("lugre", "-", "R", "coulomb, stribeck or lugre (registry name)"),

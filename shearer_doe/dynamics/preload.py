@@ -57,7 +57,7 @@ def _sagged(model: Model, y0: NDArray) -> NDArray:
 
 
 def _solve(residual, u):
-    # continuation in a temporary lateral spring: a rolled machine must slide across its
+    # continuation in a temporary lateral (and yaw) spring: a rolled machine must slide across its
     # lateral clearance before a flank holds it, and the solver cannot see a force that only
     # appears once that gap closes; the spring carries it there, then is released
     for k_lateral in (1e4, 1e2, 1.0, 0.0):
@@ -69,7 +69,7 @@ def _solve(residual, u):
             xtol=1e-13,
             ftol=1e-13,
             gtol=1e-13,
-            max_nfev=400,
+            max_nfev=400 if k_lateral else 2000,
         )
         u = sol.x
     return sol
@@ -82,7 +82,7 @@ def _bristle_limit(model: Model) -> float:
     return f.mu_static / sigma0 if sigma0 > 0 else np.inf
 
 
-def static_state(model: Model, *, tol_n: float = 1e-6) -> NDArray:
+def static_state(model: Model, *, tol_n: float = 1e-5) -> NDArray:
     """The state at rest under the weight at t = 0 (velocities zero).
 
     Parameters
@@ -108,7 +108,8 @@ def static_state(model: Model, *, tol_n: float = 1e-6) -> NDArray:
     weight *= float(np.linalg.norm(model.gravity)) or 1.0
     bristles = model.friction.n_states > 0
 
-    lateral = np.array([2, 8, 11, 14, 17])  # body z and boot z: free until a flank closes
+    # body z and yaw, boot z: free until the guiding boots' flanks close their clearance
+    lateral = np.array([2, 4, 8, 11, 14, 17])
 
     fixed_z = [None]  # a saturated bristle deflection, once static friction is exhausted
 

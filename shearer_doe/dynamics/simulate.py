@@ -22,6 +22,7 @@ from shearer_doe.errors import InvalidParameterError, SimulationError
 
 __all__ = ["METHODS", "SimResult", "SimSettings", "simulate"]
 
+ROTATIONS = ("body_roll_rad", "body_yaw_rad", "body_pitch_rad")
 METHODS = ("etd4", "rk4", "LSODA", "Radau", "BDF", "RK45", "DOP853")
 
 
@@ -38,13 +39,16 @@ class SimSettings:
     fs_out_hz : float
         Output sampling rate, Hz.
     method : str
-        ``"etd4"`` (default: the compiled fixed-step exponential RK4, which integrates the
-        stiff boot-local decay exactly), ``"rk4"`` (compiled classic RK4; needs a step ~5x
-        smaller) or a scipy ``solve_ivp`` method name, run on the same compiled right-hand side.
+        ``"rk4"`` (default: compiled classic RK4), ``"etd4"`` (compiled exponential RK4,
+        which integrates the stiff boot-local decay exactly: stable at steps 10x larger, and
+        at 12.5 µs within 1 % of Radau on the y/z channels, but up to 8 % off on x where the
+        boots stick and slip hard) or a scipy ``solve_ivp`` method name, run on the same
+        compiled right-hand side.
     dt_s : float
-        Step of ``etd4``/``rk4`` (an upper bound: the step used divides the internal sampling
-        interval). ``etd4`` must resolve the fastest boot oscillation (kHz at 1:10); ``rk4``
-        also the LuGre/contact damping (a few µs at 1:10).
+        Step of ``rk4``/``etd4`` (an upper bound: the step used divides the internal sampling
+        interval). At 1:10, ``rk4`` must resolve the LuGre/contact damping (5 µs: within
+        0.3 % of Radau; 10 µs diverged on a thesis L16 run); ``etd4`` only the fastest boot
+        oscillation (12.5 µs for y/z, 6.25 µs for x under heavy stick-slip).
     rtol, atol : float
     max_step_s : float
     oversample : int
@@ -52,18 +56,22 @@ class SimSettings:
     preload : bool
         Start from the static equilibrium under the weight (:func:`static_state`) instead of
         the unloaded rest geometry.
+    max_rotation_rad : float
+        Largest body rotation the small-angle model accepts; beyond it the run fails (the
+        loads are tipping the machine over and the numbers would mean nothing).
     """
 
     duration_s: float = 2.0
     discard_s: float = 0.5
     fs_out_hz: float = 2000.0
-    method: str = "etd4"
-    dt_s: float = 1.25e-5
+    method: str = "rk4"
+    dt_s: float = 5e-6
     rtol: float = 1e-5
     atol: float = 1e-9
     max_step_s: float = 2e-4
     oversample: int = 4
     preload: bool = True
+    max_rotation_rad: float = 0.05
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -76,7 +84,7 @@ class SimSettings:
             )
         if not isinstance(self.preload, bool):
             raise InvalidParameterError(f"`preload` must be true or false; got {self.preload!r}.")
-        for key in ("fs_out_hz", "rtol", "atol", "max_step_s", "dt_s"):
+        for key in ("fs_out_hz", "rtol", "atol", "max_step_s", "dt_s", "max_rotation_rad"):
             if not getattr(self, key) > 0:
                 raise InvalidParameterError(f"`{key}` must be > 0; got {getattr(self, key)}.")
 
@@ -102,7 +110,8 @@ class SimResult:
     settings: dict
 
 
-def _channels(acc: NDArray, diag: NDArray, vx: NDArray) -> dict[str, NDArray]:
+def _channels(acc: NDArray, diag: NDArray, state: NDArray) -> dict[str, NDArray]:
+    vx = state[:, :4]
     out = {f"{b}_{a}": acc[:, 3 * i + n] for i, b in enumerate(BOOTS) for n, a in enumerate("xyz")}
     for i, b in enumerate(BOOTS):
         out[f"normal_{b}"] = diag[:, i]
@@ -110,6 +119,8 @@ def _channels(acc: NDArray, diag: NDArray, vx: NDArray) -> dict[str, NDArray]:
         out[f"stick_{b}"] = (np.abs(vx[:, i]) < 1e-3).astype(float)
     out["mesh_front"], out["mesh_rear"] = diag[:, 8], diag[:, 9]
     out["speed_m_s"] = vx.mean(axis=1)
+    for k, name in enumerate(ROTATIONS):
+        out[name] = state[:, 4 + k]
     return out
 
 
@@ -138,12 +149,27 @@ def _solve_ivp(model, s: SimSettings, t_grid: NDArray, y0: NDArray):
     acc, dg, vx = (
         np.empty((t_grid.size, 12)),
         np.empty((t_grid.size, 10)),
-        np.empty((t_grid.size, 4)),
+        np.empty((t_grid.size, 7)),
     )
     for k, t in enumerate(t_grid):
         d = f(t, ys[:, k])
-        acc[k], dg[k], vx[k] = d[N_Q + 6 : N_Q + 18], diag, ys[N_Q + 6 : N_Q + 18 : 3, k]
+        acc[k], dg[k] = d[N_Q + 6 : N_Q + 18], diag
+        vx[k] = np.r_[ys[N_Q + 6 : N_Q + 18 : 3, k], ys[3:6, k]]
     return acc, dg, vx, int(sol.nfev), sol.status, str(sol.message)
+
+
+def _check_small_angles(t: NDArray, rot: NDArray, limit: float) -> None:
+    """Refuse a run whose body rotation leaves the small-angle model."""
+    over = np.abs(rot) > limit
+    if over.any():
+        k, j = np.unravel_index(np.argmax(over), over.shape)
+        name = ROTATIONS[j].removeprefix("body_").removesuffix("_rad")
+        raise SimulationError(
+            f"body {name} reached {rot[k, j]:.3g} rad at t = {t[k]:.3g} s, beyond the "
+            f"small-angle model (max_rotation_rad = {limit:g}): the loads are tipping the "
+            "machine over",
+            status=-2,
+        )
 
 
 def simulate(params, settings: SimSettings | None = None, *, seed: int = 0) -> SimResult:
@@ -165,6 +191,8 @@ def simulate(params, settings: SimSettings | None = None, *, seed: int = 0) -> S
         t_all, acc, dg, vx, done, planned = integrate(
             model, y0, dt_s=s.dt_s, duration_s=s.duration_s, sample_dt_s=1 / fs_in
         )
+        reached = t_all <= done / planned * s.duration_s  # tipping is the likelier cause
+        _check_small_angles(t_all[reached], vx[reached, 4:], s.max_rotation_rad)
         if done < planned:
             raise SimulationError(
                 f"{s.method} diverged at t = {done / planned * s.duration_s:.4g} s with dt_s = "
@@ -177,6 +205,7 @@ def simulate(params, settings: SimSettings | None = None, *, seed: int = 0) -> S
     else:
         t_grid = np.arange(s.discard_s, s.duration_s, 1 / fs_in)
         acc, dg, vx, nfev, status, message = _solve_ivp(model, s, t_grid, y0)
+        _check_small_angles(t_grid, vx[:, 4:], s.max_rotation_rad)
     raw = _channels(acc, dg, vx)
     out = {}
     for name, x in raw.items():

@@ -22,6 +22,8 @@ from numpy.typing import NDArray
 
 from shearer_doe.dynamics.contact import contact_force, mesh_stiffness_n_per_m, three_body_mu
 from shearer_doe.dynamics.friction import friction_law
+from shearer_doe.dynamics.patch import face_contact
+from shearer_doe.errors import InvalidParameterError
 
 __all__ = ["BOOTS", "Layout", "Model", "build_model", "gravity_forces", "rhs"]
 
@@ -136,6 +138,13 @@ def build_model(params, *, duration_s: float, seed: int, ramp_s: float = 0.3) ->
     p = {sec: dict(v) for sec, v in params.items()}
     rng = np.random.default_rng(seed)
     b, bt, m = p["body"], p["boot"], p["mesh"]
+    choices = {"contact_area": ("winkler", "point"), "flat_pin": ("free", "seized")}
+    choices["guide_pin"] = choices["flat_pin"]
+    for key, allowed in choices.items():
+        if bt[key] not in allowed:
+            raise InvalidParameterError(
+                f"`boot.{key}` must be one of {list(allowed)}; got {bt[key]!r}."
+            )
     masses = np.concatenate(
         [
             [b["mass_kg"]] * 3,
@@ -196,6 +205,35 @@ def _dead_zone(delta: float, b: float) -> float:
     return s * (np.logaddexp(0, (delta - b) / s) - np.logaddexp(0, (-delta - b) / s))
 
 
+def _rail_slope(model: Model, x: float) -> float:
+    """Slope of the piecewise-linear rail height profile at x (0 beyond its ends)."""
+    dx = model.rail_x[1] - model.rail_x[0]
+    k = math.floor((x - model.rail_x[0]) / dx)
+    if k < 0 or k >= model.rail_x.size - 1:
+        return 0.0
+    return float((model.rail_y[0, k + 1] - model.rail_y[0, k]) / dx)
+
+
+def _top_face(model: Model, i: int, x: float, d0: float, ddot: float, phi: NDArray, kw: dict):
+    """Top-face normal force of boot ``i`` (N) and its moment on the body (N m, 3-vector).
+
+    ``boot.contact_area = "winkler"``: the face a x b under the relative tilt, rail slope
+    minus body pitch along x (none for a boot free on its pin or shaft, which turns to follow
+    the rail) and body roll across (:func:`shearer_doe.dynamics.patch.face_contact`);
+    ``"point"``: the point law at the face centre.
+    """
+    bt = model.p["boot"]
+    if bt["contact_area"] == "point":
+        return float(contact_force(d0, ddot, **kw)), np.zeros(3)
+    kind = "guide" if i < 2 else "flat"
+    a, b = bt[f"{kind}_face_length_m"], bt[f"{kind}_face_width_m"]
+    follows_rail = bt[f"{kind}_pin"] == "free"
+    t_xi = 0.0 if follows_rail else _rail_slope(model, x) - phi[2]
+    chi = 3 * (1 - bt["restitution"] ** 2) / (4 * bt["impact_velocity_m_s"])
+    f, m_x, m_z, _ = face_contact(a, b, kw["stiffness"], chi, d0, t_xi, phi[0], ddot)
+    return float(f), np.array([m_x, 0.0, m_z])
+
+
 def gravity_forces(model: Model) -> NDArray:
     """The weight as generalised forces (24,). The drive wheels have no lateral DOF (their
     bearings are stiff across the face), so their lateral weight, and its moment about the
@@ -246,8 +284,9 @@ def forces(t: float, y: NDArray, model: Model) -> dict:
             "restitution": bt["restitution"],
             "impact_velocity_m_s": bt["impact_velocity_m_s"],
         }
-        n_top = float(contact_force(yr - boots[i, 1], -vboots[i, 1], **kw))
+        n_top, m_top = _top_face(model, i, x_abs, yr - boots[i, 1], -vboots[i, 1], phi, kw)
         f_boot[1] += n_top
+        m_body += m_top
         total = n_top
         if i < 2:  # guiding boot: hook underside and both flanks, with clearance
             n_hook = float(

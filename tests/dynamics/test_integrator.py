@@ -50,7 +50,9 @@ STICK_SLIP = {  # thesis L16 run 7: one drum, pitching, slowest haulage: boots s
     "excitation.front_drum_load_scale": 0.0,
     "operation.haulage_speed_m_min": 2.0,
 }
-INTEGRATORS = {"rk4": (integrate_rk4, 1e-5), "etd4": (integrate_etd4, 1.25e-5)}  # their defaults
+INTEGRATORS = {"rk4": (integrate_rk4, 5e-6), "etd4": (integrate_etd4, 1.25e-5)}
+# etd4 needs half its step where the boots stick and slip hard (x: 7.6 % off at 12.5 µs)
+STEP_S = {("etd4", "stick-slip"): 6.25e-6}
 
 
 def _normal_forces(m, y):
@@ -99,13 +101,15 @@ def test_stiff_rates_are_the_jacobian_diagonal_of_the_boot_states(law):
     assert checked == 20 * 16
 
 
-@pytest.mark.parametrize("case", [{}, STICK_SLIP], ids=["default", "stick-slip"])
+@pytest.mark.parametrize("case", ["default", "stick-slip"])
 @pytest.mark.parametrize("method", sorted(INTEGRATORS))
 def test_fixed_step_integrators_agree_with_radau_on_the_full_model(method, case):
     """Issue #4: RMS of every boot channel within 1 % of solve_ivp(Radau, tight tolerances)."""
     duration = 0.08
-    m = build_model(with_overrides(MODEL, case), duration_s=duration, seed=1)
+    overrides = STICK_SLIP if case == "stick-slip" else {}
+    m = build_model(with_overrides(MODEL, overrides), duration_s=duration, seed=1)
     integrate, dt = INTEGRATORS[method]
+    dt = STEP_S.get((method, case), dt)
     t, acc, _, _, done, planned = integrate(
         m, initial_state(m), dt_s=dt, duration_s=duration, sample_dt_s=1e-4
     )
@@ -189,6 +193,20 @@ def test_body_bounce_frequency_is_the_closed_form_one(method):
     assert f_peak == pytest.approx(expected, rel=0.02)
 
 
+def _winkler_energy(p, i, d0, phi, n=300):
+    """(K / a b) / 2 ∫ max(δ, 0)² dA over the boot's top face (midpoint rule, flat rail):
+    δ = d0 - φz ξ + φx η for a boot on a seized pin, d0 + φx η on a free one."""
+    bt = p["boot"]
+    kind = "guide" if i < 2 else "flat"
+    a, b = bt[f"{kind}_face_length_m"], bt[f"{kind}_face_width_m"]
+    xi = ((np.arange(n) + 0.5) / n - 0.5) * a
+    eta = ((np.arange(n) + 0.5) / n - 0.5) * b
+    t_xi = -phi[2] if bt[f"{kind}_pin"] == "seized" else 0.0
+    d = np.maximum(d0 + t_xi * xi[:, None] + phi[0] * eta[None, :], 0.0)
+    k_w = bt["contact_stiffness_vertical_n_per_m"] / (a * b)
+    return 0.5 * k_w * np.sum(d**2) * (a * b / n**2)
+
+
 def _energy(m, y):
     p = m.p
     q, v = y[:N_Q], y[N_Q : 2 * N_Q]
@@ -202,8 +220,7 @@ def _energy(m, y):
         a = pt + r0 + np.cross(phi, pt)
         pe += 0.5 * bt["connection_stiffness_n_per_m"] * np.sum((a - q[6 + 3 * i : 9 + 3 * i]) ** 2)
         delta = -p["body"]["cg_height_m"] - q[7 + 3 * i]
-        if delta > 0:
-            pe += 0.5 * bt["contact_stiffness_vertical_n_per_m"] * delta**2
+        pe += _winkler_energy(p, i, delta, phi)
     for j in range(2):
         pt = m.wheel_points[j]
         a = pt + r0 + np.cross(phi, pt)
@@ -213,8 +230,12 @@ def _energy(m, y):
     return ke + pe + pe_g
 
 
-def test_energy_is_conserved_with_damping_and_friction_off():
-    p = _conservative(MODEL)
+@pytest.mark.parametrize("pin", ["free", "seized"])
+def test_energy_is_conserved_with_damping_and_friction_off(pin):
+    """Also checks the Winkler faces: their pressure and moments must derive from the
+    elastic energy of the foundation (computed here by quadrature), under roll and, with
+    seized pins, pitch tilt with partial lift-off."""
+    p = with_overrides(_conservative(MODEL), {"boot.guide_pin": pin, "boot.flat_pin": pin})
     m = build_model(p, duration_s=0.05, seed=0)
     y0 = initial_state(m)
     rng = np.random.default_rng(7)

@@ -12,9 +12,11 @@ from shearer_doe.dynamics.preload import static_state
 from shearer_doe.dynamics.system import N_Q, build_model, initial_state
 
 MODEL = scale_parameters(load_parameters({}))[0]
-QUIET = {  # no excitation and no drive: what is left is the weight
+QUIET = {  # no excitation, no drive, a straight rail: what is left is the weight
     "excitation.front_drum_load_scale": 0.0,
     "excitation.rear_drum_load_scale": 0.0,
+    "excitation.joint_angle_vertical_deg": 0.0,
+    "excitation.joint_angle_lateral_deg": 0.0,
     "operation.haulage_speed_m_min": 0.0,
 }
 
@@ -45,9 +47,14 @@ def test_pitched_machine_static_friction_holds_the_downhill_weight(pitch_deg):
     m = build_model(p, duration_s=0.5, seed=0)
     d = _forces(m, static_state(m))
     w, a = _weight_n(p), math.radians(pitch_deg)
-    assert d[4:8].sum() == pytest.approx(w * math.sin(a), rel=1e-5)
-    assert d[:4].sum() == pytest.approx(w * math.cos(a), rel=1e-5)
-    np.testing.assert_allclose(d[4:8] / d[:4], math.tan(a), rtol=1e-4)  # shared as N_i
+    alpha = math.radians(p["mesh"]["pressure_angle_deg"])
+    assert d[8:].sum() * math.cos(alpha) < 1e-3 * w  # the drive barely takes any
+    along = d[4:8].sum() + d[8:].sum() * math.cos(alpha)
+    assert along == pytest.approx(w * math.sin(a), rel=1e-5)  # everything along the face
+    # the smoothed backlash lets the locked drive take a few 1e-4 of the load: 1e-4 below
+    assert d[:4].sum() == pytest.approx(w * math.cos(a), rel=1e-4)
+    np.testing.assert_allclose(d[4:8] / d[:4], math.tan(a), rtol=1e-3)  # shared as N_i
+    np.testing.assert_allclose(d[4:8] / d[:4], (d[4] / d[0]), rtol=1e-9)
 
 
 def test_coulomb_friction_is_zero_at_rest_so_the_drive_holds_the_machine():
@@ -71,7 +78,8 @@ def test_rolled_machine_leans_on_a_guiding_boot_flank():
     lateral = d[:2].sum() + d[2:4].sum() - w * math.cos(b)
     assert lateral == pytest.approx(w * math.sin(b), rel=1e-3)
     c_l = p["boot"]["clearance_lateral_m"]
-    assert abs(y[2] - initial_state(m)[2]) > c_l  # the body slid across the clearance
+    slid = y[8:12:3] - initial_state(m)[8:12:3]
+    assert np.all(np.abs(slid) > c_l)  # both guiding boots slid across their clearance
 
 
 def test_a_run_started_from_the_preload_stays_at_rest():
@@ -108,4 +116,5 @@ def test_the_preload_residual_is_checked():
     m = build_model(MODEL, duration_s=0.5, seed=0)
     y = static_state(m)
     f = rhs_callable(m)
-    assert np.abs(f(0.0, y)[N_Q : 2 * N_Q]).max() < 1e-5
+    force = f(0.0, y)[N_Q : 2 * N_Q] * m.masses
+    assert np.abs(force).max() < 1e-6 * _weight_n(MODEL)

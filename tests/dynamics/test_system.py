@@ -104,3 +104,36 @@ def test_settings_are_validated():
         SimSettings(method="Euler")
     with pytest.raises(InvalidParameterError, match="discard_s"):
         SimSettings(duration_s=1.0, discard_s=2.0)
+
+
+def test_body_rotations_are_output_and_a_tipping_machine_is_refused():
+    """One Cauchy-scaled drum alone rolls the 1:10 body over (its roll moment is ~5x what
+    the weight can hold on the track width): the run fails with the reason instead of
+    returning small-angle numbers for a body that has turned over."""
+    from shearer_doe.errors import SimulationError
+
+    one_drum = with_overrides(
+        MODEL_PARAMS,
+        {"excitation.front_drum_load_scale": 0.0, "operation.haulage_speed_m_min": 2.0},
+    )
+    s = SimSettings(duration_s=1.0, discard_s=0.1, fs_out_hz=1000.0)
+    with pytest.raises(SimulationError, match=r"roll reached .* tipping"):
+        simulate(one_drum, s, seed=1)
+    # at the prototype's excitation (drum loads scaled with the weight) it stays upright
+    gentle = with_overrides(one_drum, {"excitation.rear_drum_load_scale": 0.1})
+    r = simulate(gentle, s, seed=1)
+    assert np.abs(r.channels["body_roll_rad"]).max() < 0.01
+    assert {"body_roll_rad", "body_yaw_rad", "body_pitch_rad"} <= set(r.channels)
+
+
+@pytest.mark.parametrize("method", ["rk4", "etd4"])
+def test_a_diverging_step_is_reported_not_returned_as_nan(method):
+    """Regression: the fastmath kernels once folded the finiteness test away, and a run that
+    blew up came back as NaN recordings. A step far beyond stability must raise."""
+    from shearer_doe.errors import SimulationError
+
+    s = SimSettings(
+        duration_s=0.2, discard_s=0.0, fs_out_hz=1000.0, method=method, dt_s=5e-4, oversample=2
+    )
+    with pytest.raises(SimulationError, match=r"diverged|tipping"):
+        simulate(MODEL_PARAMS, s, seed=1)
