@@ -78,8 +78,9 @@ __all__ = [
     FLAT_B,
     FLAT_FREE,
     GUIDE_FREE,
+    TAN_SWING,
     N_PAR,
-) = range(47)
+) = range(48)
 FM = {"nsz", "arcp", "contract", "afn", "reassoc"}
 _LAWS = {"coulomb": 0.0, "stribeck": 1.0, "lugre": 2.0}
 
@@ -141,6 +142,7 @@ def pack(model: Model) -> dict:
     )
     vec[FLAT_FREE] = 1.0 if bt["flat_pin"] == "free" else 0.0
     vec[GUIDE_FREE] = 1.0 if bt["guide_pin"] == "free" else 0.0
+    vec[TAN_SWING] = math.tan(math.radians(p["condition"]["swing_deg"]))
     gvec = gravity_forces(model)
     return {
         "par": vec,
@@ -417,7 +419,9 @@ def rhs_fast(
         out[2 * N_Q + i] = zd if par[LAW] == 2.0 else 0.0
         out[N_Q + j] += fcx + ff
         out[N_Q + j + 1] += fcy + fy_extra
-        out[N_Q + j + 2] += fcz + fz_extra
+        # the rail runs along t = (cos γ, 0, -sin γ) in the body frame (swing): friction opposes
+        # sliding along it, so it has a lateral component -tan γ per unit along x
+        out[N_Q + j + 2] += fcz + fz_extra - ff * par[TAN_SWING]
     rs = par[RAMP]
     if t >= rs:
         ramp = 1.0

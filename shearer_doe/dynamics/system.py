@@ -267,6 +267,7 @@ def forces(t: float, y: NDArray, model: Model) -> dict:
     frictions = np.zeros(4)
     zdot = np.zeros(4)
     y_rail = -p["body"]["cg_height_m"]
+    tan_swing = math.tan(math.radians(p["condition"]["swing_deg"]))
     for i in range(4):
         pt = model.boot_points[i]
         a = pt + r0 + np.cross(phi, pt)
@@ -305,6 +306,7 @@ def forces(t: float, y: NDArray, model: Model) -> dict:
             total += n_hook + n_goaf + n_face
         ff, zd = model.friction.force(vboots[i, 0], total, z[i])
         f_boot[0] += ff
+        f_boot[2] -= ff * tan_swing  # along the skewed rail t = (cos γ, 0, -sin γ)
         normals[i], frictions[i], zdot[i] = total, ff, zd
         gen[6 + 3 * i : 9 + 3 * i] += f_boot
     ramp, _ = _ramp(t, model.ramp_s)

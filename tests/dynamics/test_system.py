@@ -137,3 +137,25 @@ def test_a_diverging_step_is_reported_not_returned_as_nan(method):
     )
     with pytest.raises(SimulationError, match=r"diverged|tipping"):
         simulate(MODEL_PARAMS, s, seed=1)
+
+
+def test_swing_turns_the_boot_friction_along_the_skewed_rail():
+    """Oblique cutting (model.md §1.5): the rail runs along t = (cos γ, 0, -sin γ) in the body
+    frame, so the friction on a sliding boot has the lateral component -tan γ per unit x.
+    Checked on a flat boot (no flank contact): its z force less the connection spring."""
+    gamma = 6.0
+    p = with_overrides(_quiet(MODEL_PARAMS), {"condition.swing_deg": gamma})
+    m = build_model(p, duration_s=0.5, seed=2)
+    y = initial_state(m)
+    y[7:18:3] -= 1e-5  # pressed onto the rails
+    y[N_Q + 6 : N_Q + 18 : 3] = 0.02  # every boot sliding forward
+    f = forces(0.1, y, m)
+    gen = f["generalised"] - m.masses * np.r_[m.gravity, [0, 0, 0], np.tile(m.gravity, 4), [0] * 6]
+    k_c = p["boot"]["connection_stiffness_n_per_m"]
+    c_c = p["boot"]["connection_damping_n_s_per_m"]
+    for i in (2, 3):  # flat boots
+        j = 6 + 3 * i
+        spring_z = k_c * (m.boot_points[i, 2] - y[j + 2]) + c_c * (0 - y[N_Q + j + 2])
+        lateral = gen[j + 2] - spring_z
+        assert f["friction"][i] < 0  # opposes the forward sliding
+        assert lateral == pytest.approx(-math.tan(math.radians(gamma)) * f["friction"][i])
