@@ -1,9 +1,10 @@
 """The thesis's qualitative claims (model.md §4.3, claims 5-14) as one-factor sweeps.
 
 Each sweep runs `experiments/<kind>-sweep/experiment.toml` (full factorial of one angle, common
-random numbers) on the 1:10 model with the documented default parameters — nothing is tuned to
-force a claim. A claim that the model does not reproduce is marked xfail with the reason; the
-closing note of the session reports which hold.
+random numbers) on the 1:10 model with the documented default parameters and the prototype's
+excitation of the experiment files (drum loads 1/C_l: the Cauchy-scaled ones tip the 1:10 body
+over) — nothing is tuned to force a claim. A claim that the model does not reproduce is
+marked xfail with the reason; the closing note of the session reports which hold.
 """
 
 from pathlib import Path
@@ -50,20 +51,21 @@ def _y_changes_most(w):
     return all(_change(w, b, "y") >= max(_change(w, b, "x"), _change(w, b, "z")) for b in BOOTS)
 
 
-FLAT_LIFT = (
-    "not reproduced: under Cauchy 1:10 similarity the drum loads scale with C_l² and "
-    "the weight with C_l³, so the default drum loads (5.7 kN on the guiding boots "
-    "against a 0.54 kN weight) hold the flat boots off the shovel plate for the whole "
-    "run and the random drum loads, not the angle, set the vibration"
+WEAK = (
+    "not reproduced: with the prototype's excitation (drum loads scaled by 1/C_l, so the 1:10 "
+    "body stays upright and the flat boots on the plate) the angles move the boot RMS by a few "
+    "per cent and not monotonically (pitch 0 -> 12 deg: front guide y 3.61 -> 3.71, rear "
+    "guide y 4.04 -> 3.71 m/s^2; roll 0 -> 8 deg: x and z change as much as y); the random "
+    "drum loads and pan joints set the vibration, the gravity projection barely does"
 )
 
 
-@pytest.mark.xfail(reason=FLAT_LIFT, strict=True)
+@pytest.mark.xfail(reason=WEAK, strict=True)
 def test_claim_5_pitch_changes_y_most(sweeps):
     assert _y_changes_most(sweeps["pitch"])
 
 
-@pytest.mark.xfail(reason=FLAT_LIFT, strict=True)
+@pytest.mark.xfail(reason=WEAK, strict=True)
 def test_claim_6_pitch_front_boots_increase_most(sweeps):
     w = sweeps["pitch"]
     inc = {b: (_rms(w, b, "y")[-1] - _rms(w, b, "y")[0]) for b in BOOTS}
@@ -71,7 +73,7 @@ def test_claim_6_pitch_front_boots_increase_most(sweeps):
     assert _rho(w, "pitch", "front_guide", "y") > 0 and _rho(w, "pitch", "front_flat", "y") > 0
 
 
-@pytest.mark.xfail(reason=FLAT_LIFT, strict=True)
+@pytest.mark.xfail(reason=WEAK, strict=True)
 def test_claim_7_roll_changes_y_most(sweeps):
     assert _y_changes_most(sweeps["roll"])
 
@@ -81,13 +83,13 @@ def test_claim_8_roll_guiding_boots_y_decrease(sweeps):
     assert _rho(w, "roll", "front_guide", "y") < 0 and _rho(w, "roll", "rear_guide", "y") < 0
 
 
-@pytest.mark.xfail(reason=FLAT_LIFT, strict=True)
+@pytest.mark.xfail(reason=WEAK, strict=True)
 def test_claim_9_roll_flat_boots_y_increase(sweeps):
     w = sweeps["roll"]
     assert _rho(w, "roll", "front_flat", "y") > 0 and _rho(w, "roll", "rear_flat", "y") > 0
 
 
-@pytest.mark.xfail(reason=FLAT_LIFT, strict=True)
+@pytest.mark.xfail(reason=WEAK, strict=True)
 def test_claim_10_roll_barely_moves_x_and_z(sweeps):
     w = sweeps["roll"]
     assert all(
@@ -95,24 +97,24 @@ def test_claim_10_roll_barely_moves_x_and_z(sweeps):
     )
 
 
-@pytest.mark.xfail(reason=FLAT_LIFT, strict=True)
+@pytest.mark.xfail(reason=WEAK, strict=True)
 def test_claim_11_swing_changes_y_most(sweeps):
     assert _y_changes_most(sweeps["swing"])
 
 
-@pytest.mark.xfail(reason=FLAT_LIFT, strict=True)
+@pytest.mark.xfail(reason=WEAK, strict=True)
 def test_claim_12_swing_front_boots_x_and_y_increase(sweeps):
     w = sweeps["swing"]
     assert all(_rho(w, "swing", b, a) > 0 for b in ("front_guide", "front_flat") for a in "xy")
 
 
-@pytest.mark.xfail(reason=FLAT_LIFT, strict=True)
 def test_claim_13_swing_rear_flat_x_and_rear_guide_y_decrease(sweeps):
+    """Holds, weakly: the Spearman trends are negative, the changes a few per cent."""
     w = sweeps["swing"]
     assert _rho(w, "swing", "rear_flat", "x") < 0 and _rho(w, "swing", "rear_guide", "y") < 0
 
 
-@pytest.mark.xfail(reason=FLAT_LIFT, strict=True)
+@pytest.mark.xfail(reason=WEAK, strict=True)
 def test_claim_14_swing_barely_moves_z(sweeps):
     w = sweeps["swing"]
     assert all(_change(w, b, "z") < 0.5 * _change(w, b, "y") for b in BOOTS)
