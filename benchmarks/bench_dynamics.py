@@ -1,7 +1,8 @@
-"""Simulation speed on the 1:10 default (12 boot channels at 10 kHz): the compiled RK4
-(default) and ETDRK4 integrators against a straightforward solve_ivp (LSODA) on the numpy
-right-hand side of the same equations; then the whole thesis L16 (16 runs x 10 s) end to end
-through ``simulate`` on the machine's cores.
+"""Simulation speed on the 1:10 model at the prototype's excitation (12 boot channels at
+10 kHz): the compiled RK4 (default) and ETDRK4 integrators against a straightforward
+solve_ivp (LSODA) on the numpy right-hand side of the same equations; then the whole thesis
+L16 (16 runs x 10 s, with its own integrator settings) end to end through ``simulate`` on the
+machine's cores.
 
 The numpy baseline is timed on a short window and reported per simulated second (running it
 for the full 10 s would take hours); every figure comes from this run.
@@ -16,7 +17,7 @@ from pathlib import Path
 
 from scipy.integrate import solve_ivp
 
-from shearer_doe.dynamics import load_parameters, scale_parameters
+from shearer_doe.dynamics import load_parameters, scale_parameters, with_overrides
 from shearer_doe.dynamics.simulate import SimSettings, simulate
 from shearer_doe.dynamics.system import build_model, initial_state, rhs
 from shearer_doe.simulation_runs import simulate_experiment
@@ -62,7 +63,10 @@ def _thesis_l16_s() -> float:
 
 def run() -> list[str]:
     """Return the printed lines of this benchmark."""
-    params = scale_parameters(load_parameters({}))[0]
+    # the prototype's excitation, as in the experiment files: the Cauchy-scaled drum loads
+    # (scale 1) tip the 1:10 body over within 0.3 s
+    prototype = {"excitation.front_drum_load_scale": 0.1, "excitation.rear_drum_load_scale": 0.1}
+    params = with_overrides(scale_parameters(load_parameters({}))[0], prototype)
     for method in ("etd4", "rk4"):  # compile outside the timings
         simulate(params, SimSettings(duration_s=0.05, discard_s=0.0, method=method))
     rk4, n = _timed(params)

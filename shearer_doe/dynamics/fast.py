@@ -172,6 +172,7 @@ def rhs_args(model: Model) -> tuple:
         pk["drum_xi"],
         pk["rail_y"],
         pk["rail_lat"],
+        np.zeros(8),  # written by rhs_fast: each boot's contact damping in y and z, N s/m
     )
 
 
@@ -331,21 +332,21 @@ def _friction_rates(par, v, normal, z, reach):
 
 
 @njit(cache=True, fastmath=FM)
-def stiff_rates(y, ydot, h, par, masses, rail_y, rail_lat, lam):
+def stiff_rates(y, ydot, h, par, masses, diag, damping, lam):
     """The boot-local damping rates ``-d(dy_k/dt)/dy_k`` (1/s) into ``lam``.
 
     Non-zero for the 12 boot velocities (connection damping, contact damping, friction slope)
     and the 4 LuGre bristle states; 0 elsewhere. These are the stiff, fast-decaying parts of
     the model at 1:10 (the LuGre damping sigma1·N on a 0.2 kg boot decays in microseconds):
     :func:`integrate_etd4` integrates them exactly over a step. Can be negative (a falling
-    friction curve).
+    friction curve). ``diag`` (normal forces) and ``damping`` (contact damping) are what
+    :func:`rhs_fast` left at this same ``y``; ``ydot`` its derivative there.
     """
     lam[:] = 0.0
     cc = par[C_C]
     for i in range(4):
         j = 6 + 3 * i
-        n_top, n_hook, n_goaf, n_face, _, _, c_y, c_z = _boot_contacts(i, y, par, rail_y, rail_lat)
-        total = n_top + n_hook + n_goaf + n_face
+        total, c_y, c_z = diag[i], damping[2 * i], damping[2 * i + 1]
         reach = 2.0 * abs(ydot[N_Q + j]) * h  # how far v_x can move within the step
         c_x, r_z = _friction_rates(par, y[N_Q + j], total, y[2 * N_Q + i], reach)
         m = masses[j]
@@ -370,10 +371,12 @@ def rhs_fast(
     drum_xi,
     rail_y,
     rail_lat,
+    damping,
     out,
     diag,
 ):
-    """dy/dt into ``out``; ``diag`` gets [normal(4), friction(4), mesh(2)].
+    """dy/dt into ``out``; ``diag`` gets [normal(4), friction(4), mesh(2)], ``damping`` each
+    boot's contact damping coefficients in y and z (N s/m, for :func:`stiff_rates`).
 
     Allocation-free scalar code: the same equations as
     :func:`shearer_doe.dynamics.system.forces` (a test compares them at random states).
@@ -407,7 +410,10 @@ def rhs_fast(
         mbx += pty * (-fcz) - ptz * (-fcy)
         mby += ptz * (-fcx) - ptx * (-fcz)
         mbz += ptx * (-fcy) - pty * (-fcx)
-        n_top, n_hook, n_goaf, n_face, m_x, m_z, _, _ = _boot_contacts(i, y, par, rail_y, rail_lat)
+        n_top, n_hook, n_goaf, n_face, m_x, m_z, c_y, c_z = _boot_contacts(
+            i, y, par, rail_y, rail_lat
+        )
+        damping[2 * i], damping[2 * i + 1] = c_y, c_z
         mbx += m_x
         mbz += m_z
         fy_extra = n_top - n_hook
@@ -502,12 +508,12 @@ def _run(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
     n = y.size
     k1, k2, k3, k4, tmp = (np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n))
     diag = np.zeros(10)
-    (par, masses, gforce, bp, wp, dp, dm, dx, ry, rl) = args
+    (par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, cd) = args
     rec = 0
     h = 0.5 * dt
     for s in range(n_steps):
         t = s * dt
-        rhs_fast(t, y, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k1, diag)
+        rhs_fast(t, y, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, cd, k1, diag)
         if s % every == 0 and rec < out_acc.shape[0]:
             out_acc[rec, :] = k1[N_Q + 6 : N_Q + 18]
             out_diag[rec, :] = diag
@@ -518,13 +524,13 @@ def _run(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
             rec += 1
         for k in range(n):
             tmp[k] = y[k] + h * k1[k]
-        rhs_fast(t + h, tmp, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k2, diag)
+        rhs_fast(t + h, tmp, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, cd, k2, diag)
         for k in range(n):
             tmp[k] = y[k] + h * k2[k]
-        rhs_fast(t + h, tmp, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k3, diag)
+        rhs_fast(t + h, tmp, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, cd, k3, diag)
         for k in range(n):
             tmp[k] = y[k] + dt * k3[k]
-        rhs_fast(t + dt, tmp, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, k4, diag)
+        rhs_fast(t + dt, tmp, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, cd, k4, diag)
         finite = True
         for k in range(n):
             y[k] += dt / 6 * (k1[k] + 2 * k2[k] + 2 * k3[k] + k4[k])
@@ -582,11 +588,11 @@ def _run_etd(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
     lam, e, e2, q = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     f1, f2, f3 = np.empty(n), np.empty(n), np.empty(n)
     diag = np.zeros(10)
-    (par, masses, gforce, bp, wp, dp, dm, dx, ry, rl) = args
+    (par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, cd) = args
     rec = 0
     for s in range(n_steps):
         t = s * dt
-        rhs_fast(t, y, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, nu, diag)
+        rhs_fast(t, y, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, cd, nu, diag)
         if s % every == 0 and rec < out_acc.shape[0]:
             out_acc[rec, :] = nu[N_Q + 6 : N_Q + 18]
             out_diag[rec, :] = diag
@@ -595,20 +601,20 @@ def _run_etd(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
             for k in range(3):
                 out_vx[rec, 4 + k] = y[3 + k]
             rec += 1
-        stiff_rates(y, nu, dt, par, masses, ry, rl, lam)
+        stiff_rates(y, nu, dt, par, masses, diag, cd, lam)
         _etd_coefficients(lam, dt, e, e2, q, f1, f2, f3)
         for k in range(n):  # N(u) = f(u) + lam u: the part left after the exact decay
             nu[k] += lam[k] * y[k]
             ua[k] = e2[k] * y[k] + q[k] * nu[k]
-        rhs_fast(t + 0.5 * dt, ua, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, na, diag)
+        rhs_fast(t + 0.5 * dt, ua, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, cd, na, diag)
         for k in range(n):
             na[k] += lam[k] * ua[k]
             ub[k] = e2[k] * y[k] + q[k] * na[k]
-        rhs_fast(t + 0.5 * dt, ub, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, nb, diag)
+        rhs_fast(t + 0.5 * dt, ub, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, cd, nb, diag)
         for k in range(n):
             nb[k] += lam[k] * ub[k]
             uc[k] = e2[k] * ua[k] + q[k] * (2 * nb[k] - nu[k])
-        rhs_fast(t + dt, uc, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, nc, diag)
+        rhs_fast(t + dt, uc, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, cd, nc, diag)
         finite = True
         for k in range(n):
             nc[k] += lam[k] * uc[k]

@@ -85,7 +85,9 @@ def test_stiff_rates_are_the_jacobian_diagonal_of_the_boot_states(law):
         y[N_Q : 2 * N_Q] = rng.normal(0, 0.01, N_Q)
         y[2 * N_Q :] = rng.normal(0, 2e-6, 4)
         lam = np.zeros(52)
-        stiff_rates(y, np.zeros(52), 0.0, par, masses, m.rail_y, m.rail_lateral, lam)
+        args, out, diag = rhs_args(m), np.empty(52), np.zeros(10)
+        rhs_fast(0.3, y, *args, out, diag)  # leaves the normal forces and contact damping
+        stiff_rates(y, np.zeros(52), 0.0, par, masses, diag, args[-1], lam)
         for k in [*range(N_Q + 6, N_Q + 18), *range(2 * N_Q, 2 * N_Q + 4)]:
             fd = _fd_diagonal(m, y, k)
             is_lugre_x = law == "lugre" and k < N_Q + 18 and (k - N_Q - 6) % 3 == 0
