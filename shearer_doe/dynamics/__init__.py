@@ -6,11 +6,11 @@
 * ``friction``, ``contact``: friction laws behind one registry, clearance contact with
   Hunt-Crossley / Lankarani-Nikravesh damping, Hertz line contact, three-body friction, pin-rack
   mesh stiffness with backlash;
+* ``patch``: the Winkler contact-area integrals of a boot face under tilt (quadrilateral,
+  polygonal, edge);
 * ``system``: the equations in numpy (the reference), ``fast``: the same equations compiled
-  with numba and the fixed-step integrators (exponential ETDRK4, classic RK4), ``preload``:
+  with numba and the fixed-step integrators (classic RK4, exponential ETDRK4), ``preload``:
   the static equilibrium a run starts from, ``simulate``: one run with anti-aliased outputs.
-
-Not yet (issue #4): contact-area models under tilt, lateral friction from swing.
 """
 
 from shearer_doe.dynamics.params import load_parameters as load_parameters
