@@ -1,10 +1,9 @@
 """The compiled right-hand side and two fixed-step integrators (numba).
 
 :func:`rhs_fast` evaluates exactly the equations of :mod:`shearer_doe.dynamics.system` (a test
-compares the two at random states, to round-off: the kernels are built with fastmath
-contraction and reassociation, never with the no-NaN/no-inf assumptions, so divergence is
-still detected). :func:`integrate_etd4` (exponential RK4, the default) and
-:func:`integrate_rk4` step them with a fixed step and write the boot accelerations and the
+compares the two at random states, to round-off; IEEE arithmetic throughout, no fastmath,
+so that runs are reproducible bit for bit across processes and divergence is detected).
+:func:`integrate_rk4` (the default) and :func:`integrate_etd4` (exponential RK4) step them with a fixed step and write the boot accelerations and the
 contact, friction and mesh forces at every output sample, from the stage-one derivative
 already computed (no extra evaluation per sample). :func:`stiff_rates` gives ETDRK4 its
 diagonal linear part.
@@ -81,7 +80,10 @@ __all__ = [
     TAN_SWING,
     N_PAR,
 ) = range(48)
-FM = {"nsz", "arcp", "contract", "afn", "reassoc"}
+# No fastmath: the model is chaotic, so results must be bitwise reproducible whichever process
+# compiles (or loads from cache) a kernel; FMA contraction and reassociation depend on the
+# inlining context and made a Dask run differ from a process-pool run of the same seed.
+FM = False
 _LAWS = {"coulomb": 0.0, "stribeck": 1.0, "lugre": 2.0}
 
 
@@ -502,7 +504,7 @@ def rhs_fast(
         out[N_Q + k] /= masses[k]
 
 
-@njit(cache=True)  # no fastmath here: reassociation folds the finiteness test away
+@njit(cache=True)  # never fastmath here: reassociation folds the finiteness test away
 def _run(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
     y = y0.copy()
     n = y.size
@@ -579,7 +581,7 @@ def _etd_coefficients(lam, h, e, e2, q, f1, f2, f3):
         f3[k] = h * (4 * p3 - p2)
 
 
-@njit(cache=True)  # no fastmath here: reassociation folds the finiteness test away
+@njit(cache=True)  # never fastmath here: reassociation folds the finiteness test away
 def _run_etd(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
     y = y0.copy()
     n = y.size

@@ -37,8 +37,7 @@ __all__ = [
 ]
 
 LIFTED, POLYGONAL, QUADRILATERAL = 0, 1, 2
-# as in fast.py: contraction and reassociation, never the no-NaN/no-inf assumptions
-_FM = {"nsz", "arcp", "contract", "afn", "reassoc"}
+_FM = False  # as in fast.py: IEEE arithmetic, reproducible bit for bit across processes
 
 
 @njit(cache=True)
