@@ -3,10 +3,10 @@
 :func:`rhs_fast` evaluates exactly the equations of :mod:`shearer_doe.dynamics.system` (a test
 compares the two at random states, to round-off; IEEE arithmetic throughout, no fastmath,
 so that runs are reproducible bit for bit across processes and divergence is detected).
-:func:`integrate_rk4` (the default) and :func:`integrate_etd4` (exponential RK4) step them with a fixed step and write the boot accelerations and the
-contact, friction and mesh forces at every output sample, from the stage-one derivative
-already computed (no extra evaluation per sample). :func:`stiff_rates` gives ETDRK4 its
-diagonal linear part.
+:func:`integrate_rk4` (the default) and :func:`integrate_etd4` (exponential RK4) step them
+with a fixed step and write the boot accelerations and the contact, friction and mesh forces
+at every output sample, from the stage-one derivative already computed (no extra evaluation
+per sample). :func:`stiff_rates` gives ETDRK4 its diagonal linear part.
 """
 
 from __future__ import annotations
