@@ -58,6 +58,15 @@ def test_simulate_writes_recordings_and_resumes(tmp_path, capsys):
     assert not list((out / "recordings").glob(".*.tmp"))
 
 
+def _assert_same_channel(out_a: Path, out_b: Path, channel: str) -> None:
+    """Run 2's recording of ``channel`` is bit for bit the same in both output folders."""
+    with (
+        h5py.File(out_a / "recordings/run02.h5") as fa,
+        h5py.File(out_b / "recordings/run02.h5") as fb,
+    ):
+        np.testing.assert_array_equal(fa[f"channels/{channel}"][()], fb[f"channels/{channel}"][()])
+
+
 def test_results_do_not_depend_on_worker_count(tmp_path):
     a = simulate_experiment(
         THESIS, tmp_path / "a", runs=[2], duration_s=1.1, workers=1, progress=False
@@ -66,13 +75,7 @@ def test_results_do_not_depend_on_worker_count(tmp_path):
         THESIS, tmp_path / "b", runs=[2], duration_s=1.1, workers=2, progress=False
     )
     assert a["written"] == b["written"] == [2]
-    with (
-        h5py.File(tmp_path / "a/recordings/run02.h5") as fa,
-        h5py.File(tmp_path / "b/recordings/run02.h5") as fb,
-    ):
-        np.testing.assert_array_equal(
-            fa["channels/rear_guide_z"][()], fb["channels/rear_guide_z"][()]
-        )
+    _assert_same_channel(tmp_path / "a", tmp_path / "b", "rear_guide_z")
 
 
 def test_bad_runs_option_and_missing_model(tmp_path, capsys):
@@ -116,13 +119,7 @@ def test_dask_scheduler_gives_the_same_recordings(tmp_path):
             == 0
         )
     simulate_experiment(THESIS, tmp_path / "p", runs=[2], duration_s=1.1, workers=1, progress=False)
-    with (
-        h5py.File(tmp_path / "d/recordings/run02.h5") as fd,
-        h5py.File(tmp_path / "p/recordings/run02.h5") as fp,
-    ):
-        np.testing.assert_array_equal(
-            fd["channels/front_flat_z"][()], fp["channels/front_flat_z"][()]
-        )
+    _assert_same_channel(tmp_path / "d", tmp_path / "p", "front_flat_z")
 
 
 def test_fixed_simulation_parameters_reach_every_run(tmp_path, capsys):

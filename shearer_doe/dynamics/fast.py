@@ -1,8 +1,10 @@
 """The compiled right-hand side and two fixed-step integrators (numba).
 
 :func:`rhs_fast` evaluates exactly the equations of :mod:`shearer_doe.dynamics.system` (a test
-compares the two at random states, to round-off; IEEE arithmetic throughout, no fastmath,
-so that runs are reproducible bit for bit across processes and divergence is detected).
+compares the two at random states, to round-off). IEEE arithmetic throughout, never fastmath:
+the model is chaotic, so runs must be bit-for-bit reproducible whichever process compiles or
+loads a kernel (FMA contraction depends on the inlining context), and reassociation would fold
+the divergence test away.
 :func:`integrate_rk4` (the default) and :func:`integrate_etd4` (exponential RK4) step them
 with a fixed step and write the boot accelerations and the contact, friction and mesh forces
 at every output sample, from the stage-one derivative already computed (no extra evaluation
@@ -80,10 +82,6 @@ __all__ = [
     TAN_SWING,
     N_PAR,
 ) = range(48)
-# No fastmath: the model is chaotic, so results must be bitwise reproducible whichever process
-# compiles (or loads from cache) a kernel; FMA contraction and reassociation depend on the
-# inlining context and made a Dask run differ from a process-pool run of the same seed.
-FM = False
 _LAWS = {"coulomb": 0.0, "stribeck": 1.0, "lugre": 2.0}
 
 
@@ -193,7 +191,7 @@ def rhs_callable(model: Model):
     return f
 
 
-@njit(cache=True, fastmath=FM)
+@njit(cache=True)
 def _interp(x0, dx, arr, x):
     u = (x - x0) / dx
     i = int(math.floor(u))  # noqa: RUF046 (numba typing)
@@ -205,7 +203,7 @@ def _interp(x0, dx, arr, x):
     return arr[i] * (1 - w) + arr[i + 1] * w
 
 
-@njit(cache=True, fastmath=FM)
+@njit(cache=True)
 def _contact(delta, ddot, k, chi, n):
     if delta <= 0:
         return 0.0
@@ -214,7 +212,7 @@ def _contact(delta, ddot, k, chi, n):
     return f if f > 0 else 0.0
 
 
-@njit(cache=True, fastmath=FM)
+@njit(cache=True)
 def _contact_rate(delta, ddot, k, chi, n):
     """The damping coefficient dF/d(ddot) of :func:`_contact`, N s/m (0 when it is open)."""
     if delta <= 0:
@@ -223,7 +221,7 @@ def _contact_rate(delta, ddot, k, chi, n):
     return chi * pen if k * pen + chi * pen * ddot > 0 else 0.0
 
 
-@njit(cache=True, fastmath=FM)
+@njit(cache=True)
 def _slope(x0, dx, arr, x):
     """Slope of the piecewise-linear profile of :func:`_interp` (0 beyond its ends)."""
     u = (x - x0) / dx
@@ -233,7 +231,7 @@ def _slope(x0, dx, arr, x):
     return (arr[i + 1] - arr[i]) / dx
 
 
-@njit(cache=True, inline="always", fastmath=FM)
+@njit(cache=True, inline="always")
 def _top_contact(i, y, par, rail_y, d0, ddot):
     """Top-face force of boot ``i`` (N), its moments on the body about x and z (N m) and its
     damping coefficient (N s/m): the Winkler face under the relative tilt (along x: rail
@@ -256,7 +254,7 @@ def _top_contact(i, y, par, rail_y, d0, ddot):
     return face_contact(a, b, kv, chv / kv, d0, t_xi, y[3], ddot)
 
 
-@njit(cache=True, inline="always", fastmath=FM)
+@njit(cache=True, inline="always")
 def _boot_contacts(i, y, par, rail_y, rail_lat):
     """Normal forces of boot ``i`` (top, hook, goaf flank, face flank; N), the top face's
     moments on the body (about x, z; N m) and its contact damping coefficients in y and z
@@ -280,12 +278,12 @@ def _boot_contacts(i, y, par, rail_y, rail_lat):
     return n_top, n_hook, n_goaf, n_face, m_x, m_z, c_y, c_z
 
 
-@njit(cache=True, fastmath=FM)
+@njit(cache=True)
 def _softplus(u):
     return max(u, 0.0) + math.log1p(math.exp(-abs(u)))
 
 
-@njit(cache=True, fastmath=FM)
+@njit(cache=True)
 def _friction(par, v, normal, z):
     law = par[LAW]
     if law == 0.0:
@@ -299,7 +297,7 @@ def _friction(par, v, normal, z):
     return -normal * (par[S0] * z + par[S1] * zd + par[S2] * v), zd
 
 
-@njit(cache=True, fastmath=FM)
+@njit(cache=True)
 def _friction_rates(par, v, normal, z, reach):
     """(-dF/dv in N s/m, -d(zdot)/dz in 1/s) of :func:`_friction` at one state.
 
@@ -333,7 +331,7 @@ def _friction_rates(par, v, normal, z, reach):
     return normal * (par[S1] * dzd_dv + par[S2]), par[S0] * abs(v) / g
 
 
-@njit(cache=True, fastmath=FM)
+@njit(cache=True)
 def stiff_rates(y, ydot, h, par, masses, diag, damping, lam):
     """The boot-local damping rates ``-d(dy_k/dt)/dy_k`` (1/s) into ``lam``.
 
@@ -359,7 +357,7 @@ def stiff_rates(y, ydot, h, par, masses, diag, damping, lam):
             lam[2 * N_Q + i] = r_z
 
 
-@njit(cache=True, fastmath=FM)
+@njit(cache=True)
 def rhs_fast(
     t,
     y,
@@ -504,7 +502,19 @@ def rhs_fast(
         out[N_Q + k] /= masses[k]
 
 
-@njit(cache=True)  # never fastmath here: reassociation folds the finiteness test away
+@njit(cache=True)
+def _record(rec, y, ydot, diag, out_acc, out_diag, out_state):
+    """One output sample: boot accelerations, contact/friction/mesh forces, the boots' x
+    velocities and the body's rotations."""
+    out_acc[rec, :] = ydot[N_Q + 6 : N_Q + 18]
+    out_diag[rec, :] = diag
+    for i in range(4):
+        out_state[rec, i] = y[N_Q + 6 + 3 * i]
+    for k in range(3):
+        out_state[rec, 4 + k] = y[3 + k]
+
+
+@njit(cache=True)
 def _run(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
     y = y0.copy()
     n = y.size
@@ -517,12 +527,7 @@ def _run(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
         t = s * dt
         rhs_fast(t, y, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, cd, k1, diag)
         if s % every == 0 and rec < out_acc.shape[0]:
-            out_acc[rec, :] = k1[N_Q + 6 : N_Q + 18]
-            out_diag[rec, :] = diag
-            for i in range(4):
-                out_vx[rec, i] = y[N_Q + 6 + 3 * i]
-            for k in range(3):
-                out_vx[rec, 4 + k] = y[3 + k]
+            _record(rec, y, k1, diag, out_acc, out_diag, out_vx)
             rec += 1
         for k in range(n):
             tmp[k] = y[k] + h * k1[k]
@@ -542,7 +547,7 @@ def _run(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
     return y, n_steps
 
 
-@njit(cache=True, fastmath=FM)
+@njit(cache=True)
 def _phis(z):
     """phi_1, phi_2, phi_3 of z (phi_k(z) = sum_n z^n / (n + k)!), without cancellation:
     10 Taylor terms below |z| = 0.2 (truncation < 3e-15), the recurrences above (their
@@ -560,7 +565,7 @@ def _phis(z):
     return p1, p2, (p2 - 0.5) / z
 
 
-@njit(cache=True, fastmath=FM)
+@njit(cache=True)
 def _etd_coefficients(lam, h, e, e2, q, f1, f2, f3):
     """Cox-Matthews ETDRK4 weights of the diagonal linear part -lam over one step h."""
     for k in range(lam.size):
@@ -581,7 +586,7 @@ def _etd_coefficients(lam, h, e, e2, q, f1, f2, f3):
         f3[k] = h * (4 * p3 - p2)
 
 
-@njit(cache=True)  # never fastmath here: reassociation folds the finiteness test away
+@njit(cache=True)
 def _run_etd(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
     y = y0.copy()
     n = y.size
@@ -596,12 +601,7 @@ def _run_etd(y0, dt, n_steps, every, args, out_acc, out_diag, out_vx):
         t = s * dt
         rhs_fast(t, y, par, masses, gforce, bp, wp, dp, dm, dx, ry, rl, cd, nu, diag)
         if s % every == 0 and rec < out_acc.shape[0]:
-            out_acc[rec, :] = nu[N_Q + 6 : N_Q + 18]
-            out_diag[rec, :] = diag
-            for i in range(4):
-                out_vx[rec, i] = y[N_Q + 6 + 3 * i]
-            for k in range(3):
-                out_vx[rec, 4 + k] = y[3 + k]
+            _record(rec, y, nu, diag, out_acc, out_diag, out_vx)
             rec += 1
         stiff_rates(y, nu, dt, par, masses, diag, cd, lam)
         _etd_coefficients(lam, dt, e, e2, q, f1, f2, f3)

@@ -37,7 +37,6 @@ __all__ = [
 ]
 
 LIFTED, POLYGONAL, QUADRILATERAL = 0, 1, 2
-_FM = False  # as in fast.py: IEEE arithmetic, reproducible bit for bit across processes
 
 
 @njit(cache=True)
@@ -49,15 +48,8 @@ def polygon_moments(xs, ys, n):
     """
     a = sx = sy = sxx = sxy = syy = 0.0
     for i in range(n):
-        x0, y0 = xs[i], ys[i]
-        x1, y1 = xs[(i + 1) % n], ys[(i + 1) % n]
-        c = x0 * y1 - x1 * y0
-        a += c
-        sx += (x0 + x1) * c
-        sy += (y0 + y1) * c
-        sxx += (x0 * x0 + x0 * x1 + x1 * x1) * c
-        syy += (y0 * y0 + y0 * y1 + y1 * y1) * c
-        sxy += (x0 * y1 + 2 * x0 * y0 + 2 * x1 * y1 + x1 * y0) * c
+        c0, c1, c2, c3, c4, c5 = _edge(xs[i], ys[i], xs[(i + 1) % n], ys[(i + 1) % n])
+        a, sx, sy, sxx, sxy, syy = a + c0, sx + c1, sy + c2, sxx + c3, sxy + c4, syy + c5
     sign = 1.0 if a >= 0 else -1.0
     return (
         sign * a / 2,
@@ -69,7 +61,7 @@ def polygon_moments(xs, ys, n):
     )
 
 
-@njit(cache=True, inline="always", fastmath=_FM)
+@njit(cache=True, inline="always")
 def _corner(i, ha, hb):
     """Corner i (mod 4) of the centred rectangle, counter-clockwise from (-a/2, -b/2)."""
     i %= 4
@@ -82,7 +74,7 @@ def _corner(i, ha, hb):
     return -ha, hb
 
 
-@njit(cache=True, inline="always", fastmath=_FM)
+@njit(cache=True, inline="always")
 def _edge(x0, y0, x1, y1):
     """One polygon edge's Green's-theorem terms (see :func:`polygon_moments`)."""
     c = x0 * y1 - x1 * y0
@@ -96,7 +88,7 @@ def _edge(x0, y0, x1, y1):
     )
 
 
-@njit(cache=True, fastmath=_FM)
+@njit(cache=True)
 def face_integrals(a, b, d0, t_xi, t_eta):
     """∫δ dA, ∫ξδ dA, ∫ηδ dA over the part of the a x b face where δ > 0, and the regime.
 
@@ -161,7 +153,7 @@ def face_integrals(a, b, d0, t_xi, t_eta):
     return i0, i_xi, i_eta, POLYGONAL
 
 
-@njit(cache=True, fastmath=_FM)
+@njit(cache=True)
 def face_contact(a, b, k, chi, d0, t_xi, t_eta, ddot):
     """Normal force of a Winkler face with Hunt-Crossley-type damping, and its moments.
 
