@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from shearer_doe.errors import ConfigError
 
@@ -61,8 +62,16 @@ def _simulate(args: argparse.Namespace) -> int:
         f"simulated runs {out['written'] or 'none'}; unchanged and skipped: "
         f"{out['skipped'] or 'none'}; recordings in {args.output}/recordings"
     )
-    for run, reason in sorted(out["failed"].items()):
+    return _report_failures(out["failed"])
+
+
+def _report_failures(failed: dict[int, str]) -> int:
+    """List failed runs; exit code 1 when there are any (the good runs are kept)."""
+    for run, reason in sorted(failed.items()):
         print(f"run {run} failed: {reason}")
+    if failed:
+        print(f"{len(failed)} run(s) failed: {sorted(failed)}", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -72,13 +81,11 @@ def _run(args: argparse.Namespace) -> int:
     out = run_experiment(
         args.experiment, args.output, duration_s=args.duration_s, workers=args.workers
     )
-    for run, reason in sorted(out["failed"].items()):
-        print(f"run {run} failed: {reason}")
     print(
         f"{out['measured']} runs simulated and measured; analysis of {out['responses']} "
         f"responses in {out['report']}"
     )
-    return 0
+    return _report_failures(out["failed"])
 
 
 def add_simulation_commands(sub: argparse._SubParsersAction) -> None:

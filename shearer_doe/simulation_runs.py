@@ -2,9 +2,17 @@
 
 Each run's inputs (its parameters after the overrides, the simulation settings, its seed and
 the package version) are hashed; a rerun skips every run whose recording carries the same hash,
-so an interrupted plan resumes where it stopped. Seeds are derived from the experiment seed and
-the run number only, so results do not depend on worker count or order. Recordings are written
-atomically (temporary file, then rename).
+so an interrupted plan resumes where it stopped. Recordings are written atomically (temporary
+file, then rename).
+
+:func:`run_setups` is the one place that turns an experiment's plan into what each run
+simulates (parameters, settings, seed): ``simulate``, ``run`` and ``example-dataset
+--source simulation`` all call it. Seeds come from the experiment seed only, so results do not
+depend on worker count or order: by default every run has its own realisation
+(:func:`run_seed` of its run number); with ``simulation.common_random_numbers = true`` the
+replicate index selects the realisation, shared by all runs of that replicate
+(:func:`realisation_seed`), so levels are compared on the same excitation and rail while
+replicates still differ.
 """
 
 from __future__ import annotations
@@ -27,7 +35,15 @@ from shearer_doe.io.config import load_experiment
 from shearer_doe.io.model_files import read_parameters
 from shearer_doe.io.tables import atomic_path
 
-__all__ = ["RunJob", "run_seed", "simulate_experiment", "simulation_settings"]
+__all__ = [
+    "RunJob",
+    "RunSetup",
+    "realisation_seed",
+    "run_seed",
+    "run_setups",
+    "simulate_experiment",
+    "simulation_settings",
+]
 
 SIM_KEYS = (
     "duration_s",
@@ -41,6 +57,9 @@ SIM_KEYS = (
     "oversample",
     "preload",
     "max_rotation_rad",
+    "target_rel_se",
+    "max_duration_s",
+    "batch_s",
 )
 
 
@@ -49,10 +68,21 @@ def run_seed(experiment_seed: int, run: int) -> int:
     return int(np.random.SeedSequence([experiment_seed, run]).generate_state(1)[0])
 
 
+def realisation_seed(experiment_seed: int, replicate: int) -> int:
+    """Seed of the realisation that every run of ``replicate`` shares under common random
+    numbers (a different one for each replicate)."""
+    return int(np.random.SeedSequence([experiment_seed, 0, replicate]).generate_state(1)[0])
+
+
 def simulation_settings(spec, *, duration_s: float | None = None) -> SimSettings:
     """The ``[simulation]`` table as :class:`SimSettings` (unknown keys are errors)."""
     raw = dict(spec.simulation)
-    raw.pop("common_random_numbers", None)
+    common = raw.pop("common_random_numbers", False)
+    if not isinstance(common, bool):
+        raise ConfigError(
+            f"{spec.source}: `simulation.common_random_numbers` must be true or false; "
+            f"got {common!r}."
+        )
     raw.pop("parameters", None)
     unknown = sorted(set(raw) - set(SIM_KEYS))
     if unknown:
@@ -117,20 +147,13 @@ def _execute(job: RunJob) -> tuple[int, str]:
     path = Path(job.path)
     with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
         g = f.create_group("channels")
+        units = result.units
         for name, data in result.channels.items():
             d = g.create_dataset(name, data=np.asarray(data, dtype=np.float64))
             d.attrs["fs_hz"] = result.fs_hz
-            d.attrs["unit"] = (
-                "m/s^2"
-                if name[-2:] in ("_x", "_y", "_z")
-                else "m/s"
-                if name == "speed_m_s"
-                else "-"
-                if name.startswith("stick_")
-                else "rad"
-                if name.endswith("_rad")
-                else "N"
-            )
+            d.attrs["unit"] = units[name]
+            if name in result.standard_errors:
+                d.attrs["rms_se"] = result.standard_errors[name]
         f.attrs.update(
             {
                 "fs_hz": result.fs_hz,
@@ -140,6 +163,8 @@ def _execute(job: RunJob) -> tuple[int, str]:
                 "status": result.status,
                 "message": result.message,
                 "n_rhs_evals": result.n_rhs_evals,
+                "duration_s": result.duration_s,
+                "converged": "n/a" if result.converged is None else str(result.converged),
                 "parameters": json.dumps(job.params, sort_keys=True),
                 "settings": json.dumps(job.settings, sort_keys=True),
                 "versions": json.dumps(_versions(), sort_keys=True),
@@ -160,11 +185,19 @@ def _versions() -> dict:
     }
 
 
-def _jobs(plan: Plan, path: str | Path, outdir: Path, runs, duration_s) -> list[RunJob]:
-    spec = plan.spec
-    if not spec.model:
-        raise ConfigError(f"{path}: `model` must name a parameter file for simulation.")
-    base = read_parameters(spec.model)
+@dataclass(frozen=True)
+class RunSetup:
+    """What one run of a plan simulates."""
+
+    run: int
+    replicate: int
+    params: dict  # the parameter tree after every override
+    settings: SimSettings
+    seed: int
+
+
+def _fixed_overrides(spec, path) -> dict:
+    """``[simulation.parameters]``: overrides applied to every run, flattened."""
     fixed = spec.simulation.get("parameters", {})
     if not isinstance(fixed, dict):
         raise ConfigError(
@@ -177,33 +210,69 @@ def _jobs(plan: Plan, path: str | Path, outdir: Path, runs, duration_s) -> list[
             flat.update({f"{key}.{k}": v for k, v in value.items()})
         else:
             flat[key] = value
+    return flat
+
+
+def run_setups(
+    plan: Plan,
+    *,
+    runs=None,
+    duration_s: float | None = None,
+    settings: SimSettings | None = None,
+    seed: int | None = None,
+) -> list[RunSetup]:
+    """Parameters, settings and seed of each run of ``plan`` (all runs, or ``runs``).
+
+    ``settings`` replaces the experiment's ``[simulation]`` table, ``seed`` its seed (another
+    set of realisations of the same plan, e.g. a stand-in for the lab's own runs).
+
+    Raises
+    ------
+    ConfigError
+        No ``model`` file, a bad ``[simulation]`` table or override, or runs not in the plan.
+    """
+    spec = plan.spec
+    path = spec.source
+    if not spec.model:
+        raise ConfigError(f"{path}: `model` must name a parameter file for simulation.")
+    base = read_parameters(spec.model)
     try:  # the same overrides for every run (e.g. how the lab excites the prototype)
-        base = with_overrides(base, flat)
+        base = with_overrides(base, _fixed_overrides(spec, path))
     except InvalidParameterError as exc:
         raise ConfigError(f"{path}: `simulation.parameters`: {exc}") from None
-    settings = simulation_settings(spec, duration_s=duration_s).to_dict()
-    wanted = list(plan.table["run"]) if runs is None else list(runs)
-    unknown = sorted(set(wanted) - set(plan.table["run"]))
+    sim = settings or simulation_settings(spec, duration_s=duration_s)
+    table = plan.table.set_index("run")
+    wanted = list(table.index) if runs is None else [int(r) for r in runs]
+    unknown = sorted(set(wanted) - set(table.index))
     if unknown:
-        raise ConfigError(f"--runs must be runs of the plan (1..{len(plan.table)}); got {unknown}.")
-    jobs = []
+        raise ConfigError(f"runs must be runs of the plan (1..{len(table)}); got {unknown}.")
+    common = bool(spec.simulation.get("common_random_numbers", False))
+    out = []
     for run in wanted:
         try:
-            params = with_overrides(base, plan.settings(int(run)))
+            params = with_overrides(base, plan.settings(run))
         except InvalidParameterError as exc:
             raise ConfigError(f"{path}: run {run}: {exc}") from None
+        replicate = int(table.at[run, "replicate"]) if "replicate" in table else 1
+        base_seed = spec.seed if seed is None else seed
+        run_s = realisation_seed(base_seed, replicate) if common else run_seed(base_seed, run)
         tree = {sec: dict(v) for sec, v in params.items()}
-        # one-factor sweeps compare levels on the same excitation realisation when asked to
-        common = bool(spec.simulation.get("common_random_numbers", False))
-        seed = run_seed(spec.seed, 0 if common else int(run))
+        out.append(RunSetup(run, replicate, tree, sim, run_s))
+    return out
+
+
+def _jobs(plan: Plan, outdir: Path, runs, duration_s) -> list[RunJob]:
+    jobs = []
+    for r in run_setups(plan, runs=runs, duration_s=duration_s):
+        settings = r.settings.to_dict()
         jobs.append(
             RunJob(
-                int(run),
-                tree,
+                r.run,
+                r.params,
                 settings,
-                seed,
-                str(outdir / "recordings" / f"run{int(run):02d}.h5"),
-                _hash(tree, settings, seed),
+                r.seed,
+                str(outdir / "recordings" / f"run{r.run:02d}.h5"),
+                _hash(r.params, settings, r.seed),
             )
         )
     return jobs
@@ -229,7 +298,7 @@ def simulate_experiment(
     spec = load_experiment(path)
     plan = make_plan(spec)
     outdir = Path(outdir)
-    jobs = _jobs(plan, path, outdir, runs, duration_s)
+    jobs = _jobs(plan, outdir, runs, duration_s)
     todo = [j for j in jobs if not _done(Path(j.path), j.input_sha256)]
     skipped = [j.run for j in jobs if j not in todo]
     (outdir / "recordings").mkdir(parents=True, exist_ok=True)

@@ -196,27 +196,22 @@ def _without_lab(text: str) -> str:
     return "\n".join(out).rstrip() + "\n"
 
 
-def _simulated(spec, overrides: dict, run: int, fs_hz: float, duration_s: float) -> dict:
-    """The 12 boot accelerations of one run simulated on the model (m/s²)."""
+def _simulated(plan, fs_hz: float, duration_s: float, seed: int | None) -> dict[int, dict]:
+    """The 12 boot accelerations of every run simulated on the model (m/s²), through the same
+    run set-up as ``simulate`` (:func:`~shearer_doe.simulation_runs.run_setups`)."""
     from dataclasses import replace
 
-    from shearer_doe.dynamics.params import with_overrides
+    from shearer_doe.dynamics.params import load_parameters
     from shearer_doe.dynamics.simulate import simulate
-    from shearer_doe.io.model_files import read_parameters
-    from shearer_doe.simulation_runs import run_seed, simulation_settings
+    from shearer_doe.simulation_runs import run_setups, simulation_settings
 
-    if not spec.model:
-        from shearer_doe.errors import ConfigError
-
-        raise ConfigError(f"{spec.source}: `model` must name a parameter file for simulation.")
-    base = simulation_settings(spec)
+    base = simulation_settings(plan.spec)
     settings = replace(base, fs_out_hz=fs_hz, duration_s=base.discard_s + duration_s)
-    result = simulate(
-        with_overrides(read_parameters(spec.model), overrides),
-        settings,
-        seed=run_seed(spec.seed, run),
-    )
-    return {f"{b}_{a}": result.channels[f"{b}_{a}"] for b in _BOOTS for a in "xyz"}
+    out = {}
+    for r in run_setups(plan, settings=settings, seed=seed):
+        result = simulate(load_parameters(r.params), r.settings, seed=r.seed)
+        out[r.run] = {f"{b}_{a}": result.channels[f"{b}_{a}"] for b in _BOOTS for a in "xyz"}
+    return out
 
 
 def write_example_dataset(
@@ -227,13 +222,15 @@ def write_example_dataset(
     fs_hz: float = 2000.0,
     duration_s: float = 6.0,
     source: str = "synthetic",
+    seed: int | None = None,
 ) -> Path:
     """Write ``outdir/experiment.toml`` and ``outdir/lab/run<NN>.<fmt>`` for every plan run.
 
     ``source="synthetic"`` uses :func:`boot_signals`; ``source="simulation"`` runs every plan
     row on the walking-unit model (its ``[simulation]`` settings, ``duration_s`` of output after
     the discarded start-up, output rate ``fs_hz``) and writes its boot accelerations as the lab
-    would record them.
+    would record them; ``seed`` replaces the experiment's seed for those runs (another
+    realisation of the same plan: what a lab repeating the simulated runs would see).
 
     Returns
     -------
@@ -253,13 +250,14 @@ def write_example_dataset(
         from shearer_doe.errors import ConfigError
 
         raise ConfigError(f"`--source` must be synthetic or simulation; got {source!r}.")
+    simulated = _simulated(plan, fs_hz, duration_s, seed) if source == "simulation" else {}
     for _, row in plan.table.iterrows():
         run = int(row["run"])
         rng = np.random.default_rng(np.random.SeedSequence([spec.seed, run]))
         if source == "synthetic":
             acc = boot_signals(plan.settings(run), fs_hz=fs_hz, duration_s=duration_s, rng=rng)
         else:
-            acc = _simulated(spec, plan.settings(run), run, fs_hz, duration_s)
+            acc = simulated[run]
         volts = {_file_name(k): _volts(v, rng) for k, v in acc.items()}
         _WRITERS[fmt](lab / f"run{run:02d}.{fmt}", volts, fs_hz)
     text = _without_lab(experiment.read_text(encoding="utf-8"))

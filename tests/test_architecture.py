@@ -8,10 +8,11 @@ PKG = Path(__file__).resolve().parents[1] / "shearer_doe"
 # module prefix -> shearer_doe subpackages it may import
 ALLOWED = {
     "errors": set(),
+    "_stats": set(),  # layer 0: numpy only
     "design": {"errors", "design"},
-    "signals": {"errors", "signals"},
-    "dynamics": {"errors", "dynamics"},
-    "analysis": {"errors", "_options", "design", "signals", "analysis"},
+    "signals": {"errors", "_stats", "signals"},
+    "dynamics": {"errors", "_stats", "dynamics"},
+    "analysis": {"errors", "_options", "_stats", "design", "signals", "analysis"},
     "io": {"errors", "design", "signals", "dynamics", "analysis", "io"},
     "plotting": {"errors", "design", "signals", "analysis"},
     "report": {"errors", "design", "signals", "analysis", "io", "plotting", "report"},
@@ -27,7 +28,7 @@ ALLOWED = {
         "synthetic",
         "simulation_runs",
     },
-    "ingest": {"errors", "design", "signals", "io"},
+    "ingest": {"errors", "_stats", "design", "signals", "io"},
     "simulation_runs": {"errors", "design", "dynamics", "io"},
     "synthetic": {"errors", "design", "signals", "dynamics", "io", "simulation_runs"},
     "cli": None,  # top layer: anything

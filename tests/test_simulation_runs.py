@@ -80,7 +80,7 @@ def test_results_do_not_depend_on_worker_count(tmp_path):
 
 def test_bad_runs_option_and_missing_model(tmp_path, capsys):
     assert main(["simulate", str(THESIS), "-o", str(tmp_path / "o"), "--runs", "99"]) == 2
-    assert "--runs" in capsys.readouterr().err
+    assert "runs of the plan" in capsys.readouterr().err
     exp = tmp_path / "e.toml"
     exp.write_text('name = "x"\n[[factors]]\nname = "A"\nlevels = [1, 2]\n')
     assert main(["simulate", str(exp), "-o", str(tmp_path / "o2")]) == 2
@@ -122,20 +122,89 @@ def test_dask_scheduler_gives_the_same_recordings(tmp_path):
     _assert_same_channel(tmp_path / "d", tmp_path / "p", "front_flat_z")
 
 
+def _experiment(tmp_path, text: str) -> Path:
+    exp = tmp_path / "e.toml"
+    exp.write_text(text.replace("MODEL", (ROOT / "model" / "mg500-1130-1to10.toml").as_posix()))
+    return exp
+
+
+SWEEP = """name = "sweep"
+array = "full"
+seed = 7
+replicates = 3
+model = "MODEL"
+[[factors]]
+name = "roll"
+levels = [0.0, 4.0]
+parameter = "condition.roll_deg"
+[simulation]
+duration_s = 1.2
+discard_s = 1.0
+"""
+
+
 def test_fixed_simulation_parameters_reach_every_run(tmp_path, capsys):
-    """`[simulation.parameters]`: one set of overrides for every run (the sweeps excite the
-    prototype with drum loads scaled like its weight); a wrong key is a one-line error."""
-    from shearer_doe.simulation_runs import _jobs
+    """`[simulation.parameters]`: one set of overrides for every run; a wrong key is a
+    one-line error and nothing is written."""
+    from shearer_doe.simulation_runs import run_setups
     from shearer_doe.workflow import plan_experiment
 
-    exp = ROOT / "experiments" / "pitch-sweep" / "experiment.toml"
-    jobs = _jobs(plan_experiment(exp), exp, tmp_path, None, None)
-    assert {j.params["excitation"]["front_drum_load_scale"] for j in jobs} == {0.1}
-    assert sorted(j.params["condition"]["pitch_deg"] for j in jobs) == [0, 3, 6, 9, 12]
-    bad = tmp_path / "bad.toml"
-    text = exp.read_text().replace("excitation.front_drum_load_scale", "excitation.drum_scale")
-    bad.write_text(text.replace('"../../model/', f'"{ROOT}/model/'))
+    text = SWEEP + '[simulation.parameters]\n"excitation.rear_drum_load_scale" = 0.5\n'
+    setups = run_setups(plan_experiment(_experiment(tmp_path, text)))
+    assert {s.params["excitation"]["rear_drum_load_scale"] for s in setups} == {0.5}
+    assert sorted({s.params["condition"]["roll_deg"] for s in setups}) == [0.0, 4.0]
+    bad = _experiment(tmp_path, text.replace("rear_drum_load_scale", "drum_scale"))
     assert main(["simulate", str(bad), "-o", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert "simulation.parameters" in err and "drum_scale" in err and len(err.splitlines()) == 1
     assert not (tmp_path / "out" / "recordings").exists()
+
+
+def test_seeds_under_common_random_numbers_share_a_realisation_per_replicate(tmp_path):
+    """Issue #9: replicates are realisations, levels are compared on the same one. Without
+    common random numbers every run has its own seed; with them, the runs of one replicate
+    share theirs and the replicates differ (so the replicate error is not zero)."""
+    from shearer_doe.simulation_runs import realisation_seed, run_seed, run_setups
+    from shearer_doe.workflow import plan_experiment
+
+    own = run_setups(plan_experiment(_experiment(tmp_path, SWEEP)))
+    assert len({s.seed for s in own}) == len(own) == 6
+    assert {s.seed for s in own} == {run_seed(7, s.run) for s in own}
+    crn = SWEEP + "common_random_numbers = true\n"
+    shared = run_setups(plan_experiment(_experiment(tmp_path, crn)))
+    by_rep = {}
+    for s in shared:
+        by_rep.setdefault(s.replicate, set()).add(s.seed)
+    assert all(len(seeds) == 1 for seeds in by_rep.values())  # levels share
+    assert len({next(iter(v)) for v in by_rep.values()}) == 3  # replicates differ
+    assert by_rep[2] == {realisation_seed(7, 2)}
+    # and the simulations differ between replicates, agree between runs of one realisation
+    from shearer_doe.dynamics import load_parameters, simulate
+
+    a, b = (
+        next(s for s in shared if s.replicate == r and s.params["condition"]["roll_deg"] == 0)
+        for r in (1, 2)
+    )
+    ra = simulate(load_parameters(a.params), a.settings, seed=a.seed)
+    rb = simulate(load_parameters(b.params), b.settings, seed=b.seed)
+    assert not np.array_equal(ra.channels["front_guide_y"], rb.channels["front_guide_y"])
+
+
+def test_a_failed_run_exits_1_and_keeps_the_others(tmp_path, capsys):
+    """A run that fails (here: the Cauchy-scaled cutting loads tip the 1:10 body) is listed,
+    the good runs are written, and the command exits 1 (not 0, not 2)."""
+    text = SWEEP.replace("replicates = 3", "replicates = 1") + (
+        '[simulation.parameters]\n"excitation.source" = "drums"\n'
+        '"excitation.rear_drum_load_scale" = 0.0\n'
+    )
+    text = text.replace(
+        'levels = [0.0, 4.0]\nparameter = "condition.roll_deg"',
+        'levels = [0.0, 1.0]\nparameter = "excitation.front_drum_load_scale"',
+    )
+    exp = _experiment(tmp_path, text)
+    out = tmp_path / "o"
+    assert main(["simulate", str(exp), "-o", str(out), "--workers", "1"]) == 1
+    captured = capsys.readouterr()
+    assert "run 2 failed" in captured.out and "1 run(s) failed: [2]" in captured.err
+    assert (out / "recordings" / "run01.h5").is_file()
+    assert not (out / "recordings" / "run02.h5").exists()

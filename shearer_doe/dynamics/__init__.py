@@ -1,20 +1,32 @@
 """The walking-unit vibration model: parameters, similarity scaling, force laws, the assembled
-24-DOF equations, and their integration.
+equations, and their integration.
 
-* ``params``: the parameter schema (units in every key, provenance tags) and overrides;
-* ``similarity``: Cauchy/Froude scaling of the parameter tree with its Π-group report;
-* ``friction``, ``contact``: friction laws behind one registry, clearance contact with
-  Hunt-Crossley / Lankarani-Nikravesh damping, Hertz line contact, three-body friction, pin-rack
-  mesh stiffness with backlash;
-* ``patch``: the Winkler contact-area integrals of a boot face under tilt (quadrilateral,
-  polygonal, edge);
-* ``system``: the equations in numpy (the reference), ``fast``: the same equations compiled
-  with numba and the fixed-step integrators (classic RK4, exponential ETDRK4), ``preload``:
-  the static equilibrium a run starts from, ``simulate``: one run with anti-aliased outputs.
+* ``params``: the parameter schema (units in every key, provenance tags, physical ranges) and
+  overrides; ``similarity``: Cauchy/Froude scaling with its Π-group report;
+* ``laws``: every force law, written once and compiled (friction, contact, backlash, mesh
+  stiffness, start-up ramp, rail profile); ``friction`` and ``contact`` are their Python
+  faces (the registry of friction laws, three-body friction, Hertz line contact);
+  ``patch``: the Winkler contact-area integrals of a boot face (quadrilateral, polygonal, edge);
+* ``excitation``: drum cutting loads as the sum of the engaged picks, the lab's exciter, the
+  pan-joint rail profile, every random stream seeded apart;
+* ``layout``: the state vector, the force diagnostics and the recorded outputs;
+  ``kernel``: the compiled equations of motion and the fixed-step RK4; ``system``: a run's
+  model from parameters and seed; ``preload``: the static equilibrium a run starts from;
+* ``simulate``: one run with anti-aliased outputs and the standard errors of its RMS.
 """
 
 from shearer_doe.dynamics.params import load_parameters as load_parameters
 from shearer_doe.dynamics.params import with_overrides as with_overrides
 from shearer_doe.dynamics.similarity import scale_parameters as scale_parameters
+from shearer_doe.dynamics.simulate import SimResult as SimResult
+from shearer_doe.dynamics.simulate import SimSettings as SimSettings
+from shearer_doe.dynamics.simulate import simulate as simulate
 
-__all__ = ["load_parameters", "scale_parameters", "with_overrides"]
+__all__ = [
+    "SimResult",
+    "SimSettings",
+    "load_parameters",
+    "scale_parameters",
+    "simulate",
+    "with_overrides",
+]

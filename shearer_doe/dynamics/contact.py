@@ -9,6 +9,13 @@ import math
 
 import numpy as np
 
+from shearer_doe.dynamics.laws import (
+    CONTACT_DAMPING_CODES,
+    contact_chi,
+    dead_zone,
+    mesh_stiffness,
+    point_contact,
+)
 from shearer_doe.errors import InvalidParameterError
 
 __all__ = [
@@ -21,7 +28,7 @@ __all__ = [
     "three_body_mu",
 ]
 
-DAMPING_LAWS = ("hunt-crossley", "lankarani-nikravesh")
+DAMPING_LAWS = tuple(CONTACT_DAMPING_CODES)
 
 
 def contact_force(
@@ -34,24 +41,28 @@ def contact_force(
     impact_velocity_m_s=None,
     law="lankarani-nikravesh",
 ):
-    """Compliant normal force F = K δ^n + χ δ^n δ̇ for penetration δ > 0, else 0.
+    """Compliant normal force F = K δ^n (1 + χ δ̇) for penetration δ > 0, else 0.
 
-    χ = 3K(1-e)/(2 v⁻) (Hunt-Crossley) or 3K(1-e²)/(4 v⁻) (Lankarani-Nikravesh), with v⁻
+    χ = 3(1-e)/(2 v⁻) (Hunt-Crossley) or 3(1-e²)/(4 v⁻) (Lankarani-Nikravesh), with v⁻
     the approach speed at impact onset (``impact_velocity_m_s``, default |δ̇|). The force is
-    never negative (no adhesion).
+    never negative (no adhesion). Evaluates the model's own law
+    (:func:`shearer_doe.dynamics.laws.point_contact`) element by element.
     """
-    if law not in DAMPING_LAWS:
-        raise InvalidParameterError(f"`law` must be one of {list(DAMPING_LAWS)}; got {law!r}.")
-    delta = np.asarray(delta_m, dtype=float)
-    ddot = np.asarray(delta_dot_m_s, dtype=float)
+    if law not in CONTACT_DAMPING_CODES:
+        raise InvalidParameterError(
+            f"`law` must be one of {list(CONTACT_DAMPING_CODES)}; got {law!r}."
+        )
+    code = CONTACT_DAMPING_CODES[law]
+    delta, ddot = np.broadcast_arrays(
+        np.asarray(delta_m, dtype=float), np.asarray(delta_dot_m_s, dtype=float)
+    )
     v_in = np.abs(ddot) if impact_velocity_m_s is None else np.abs(impact_velocity_m_s)
-    v_in = np.maximum(v_in, 1e-9)
-    if law == "hunt-crossley":
-        chi = 3 * stiffness * (1 - restitution) / (2 * v_in)
-    else:
-        chi = 3 * stiffness * (1 - restitution**2) / (4 * v_in)
-    pen = np.maximum(delta, 0.0) ** exponent
-    return np.maximum(stiffness * pen + chi * pen * ddot, 0.0)
+    v_in = np.broadcast_to(np.maximum(v_in, 1e-9), delta.shape)
+    out = np.empty(delta.shape)
+    for k in np.ndindex(delta.shape):
+        chi = contact_chi(code, restitution, v_in[k])
+        out[k] = point_contact(delta[k], ddot[k], stiffness, chi, float(exponent))[0]
+    return float(out) if out.ndim == 0 else out
 
 
 def effective_modulus_pa(e1_pa=206e9, nu1=0.3, e2_pa=206e9, nu2=0.3) -> float:
@@ -66,13 +77,9 @@ def hertz_line_stiffness_n_per_m(length_m: float, modulus_pa: float | None = Non
 
 
 def backlash(delta_m, half_backlash_m):
-    """Dead zone: δ - b (δ > b), 0 (|δ| <= b), δ + b (δ < -b)."""
-    d = np.asarray(delta_m, dtype=float)
-    return np.where(
-        d > half_backlash_m,
-        d - half_backlash_m,
-        np.where(d < -half_backlash_m, d + half_backlash_m, 0.0),
-    )
+    """The mesh's dead zone δ − b (δ > b), 0 (|δ| <= b), δ + b (δ < −b), C¹-smoothed over
+    b/20 as the model uses it (:func:`shearer_doe.dynamics.laws.dead_zone`)."""
+    return np.vectorize(lambda d: dead_zone(d, half_backlash_m))(np.asarray(delta_m, float))
 
 
 def mesh_stiffness_n_per_m(x_m, *, pitch_m, single_pair_n_per_m, contact_ratio, harmonics=8):
@@ -80,18 +87,15 @@ def mesh_stiffness_n_per_m(x_m, *, pitch_m, single_pair_n_per_m, contact_ratio, 
 
     k = k₁ for (2 - ε) of each pitch and 2 k₁ for (ε - 1) of it (single and double pair
     contact), smoothed by a Fourier series of ``harmonics`` terms; periodic in the pin pitch
-    with mean ε k₁.
+    with mean ε k₁ (:func:`shearer_doe.dynamics.laws.mesh_stiffness`).
     """
     eps = contact_ratio
     if not 1 <= eps <= 2:
         raise InvalidParameterError(f"`contact_ratio` must be in [1, 2]; got {eps!r}.")
     phase = 2 * np.pi * np.asarray(x_m, dtype=float) / pitch_m
-    k = np.full_like(phase, eps * single_pair_n_per_m)
-    duty = eps - 1  # fraction of the period with two pairs
-    for n in range(1, int(harmonics) + 1):
-        # square wave of height k1 and duty 'duty' centred at phase 0
-        k += single_pair_n_per_m * 2 * np.sin(np.pi * n * duty) / (np.pi * n) * np.cos(n * phase)
-    return k
+    return np.vectorize(
+        lambda ph: mesh_stiffness(float(single_pair_n_per_m), float(eps), int(harmonics), ph)
+    )(phase)
 
 
 def three_body_mu(params) -> tuple[float, float]:

@@ -1,19 +1,21 @@
 """Boot-rail friction laws behind one interface (``../shared/docs/model.md`` §2.2), chosen by
 name from :data:`FRICTION_LAWS`.
 
-Every law returns the friction force opposing the sliding velocity ``v_m_s`` for a normal
-force ``normal_n`` >= 0; LuGre also has an internal bristle state ``z_m`` whose rate it returns.
-All are regularised (no discontinuity at v = 0), so adaptive implicit integrators can step
-through stick-slip.
+Every law returns the friction force opposing the sliding velocity for a normal force >= 0;
+LuGre also has an internal bristle state whose rate it returns. All are regularised (no
+discontinuity at v = 0). The equations live once, in
+:func:`shearer_doe.dynamics.laws.friction_2d` (compiled, what the model runs); the classes here
+hold a law's parameters and evaluate that same function on arrays along one direction (a 1-D
+sliding block), for use and tests outside the model.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
 
 import numpy as np
 
+from shearer_doe.dynamics.laws import LAW_CODES, FrictionParams, friction_2d, stribeck_g
 from shearer_doe.errors import InvalidParameterError
 
 __all__ = [
@@ -23,95 +25,77 @@ __all__ = [
     "RegularizedCoulomb",
     "StribeckKarnopp",
     "friction_law",
+    "friction_params",
 ]
 
-
-class FrictionLaw(Protocol):
-    """A friction law: ``force(v, normal, z) -> (force, dz/dt)``; ``n_states`` is 0 or 1."""
-
-    n_states: int
-
-    def force(self, v_m_s, normal_n, z_m=0.0): ...
-
-
-def _stribeck(v, mu_s, mu_c, v_s, delta, mu_v):
-    return mu_c + (mu_s - mu_c) * np.exp(-(np.abs(v / v_s) ** delta)) + mu_v * np.abs(v)
+_FIELDS = FrictionParams._fields[1:]  # every parameter but the law code
 
 
 @dataclass(frozen=True, slots=True)
-class RegularizedCoulomb:
-    """F = -mu_c N tanh(v / v_eps) — the group's 2016 Coulomb model, smoothed [G][L]."""
+class FrictionLaw:
+    """A friction law with its parameters (:class:`~shearer_doe.dynamics.laws.FrictionParams`).
 
-    mu_coulomb: float
-    regularisation_velocity_m_s: float
-    n_states: int = 0
+    ``force(v, normal, z) -> (force, dz/dt)`` along one direction; ``n_states`` is 1 for a law
+    with an internal state (LuGre), else 0.
+    """
 
-    def force(self, v_m_s, normal_n, z_m=0.0):
-        """Friction force and a zero state rate."""
-        f = -self.mu_coulomb * normal_n * np.tanh(v_m_s / self.regularisation_velocity_m_s)
-        return f, 0.0
+    params: FrictionParams
 
+    @property
+    def n_states(self) -> int:
+        """Internal states per sliding direction (1 for LuGre)."""
+        return 1 if self.params.law == LAW_CODES["lugre"] else 0
 
-@dataclass(frozen=True, slots=True)
-class StribeckKarnopp:
-    """Stribeck curve mu(v) = mu_c + (mu_s - mu_c) exp(-|v/v_s|^d) + mu_v |v| with a smooth
-    stick zone: F = -mu(v) N tanh(v / v_eps) [L]."""
-
-    mu_static: float
-    mu_coulomb: float
-    stribeck_velocity_m_s: float
-    stribeck_exponent: float
-    viscous_s_per_m: float
-    regularisation_velocity_m_s: float
-    n_states: int = 0
+    def __getattr__(self, name):
+        if name in _FIELDS:
+            return getattr(self.params, name)
+        raise AttributeError(name)
 
     def force(self, v_m_s, normal_n, z_m=0.0):
-        """Friction force and a zero state rate."""
-        mu = _stribeck(
-            v_m_s,
-            self.mu_static,
-            self.mu_coulomb,
-            self.stribeck_velocity_m_s,
-            self.stribeck_exponent,
-            self.viscous_s_per_m,
+        """Friction force (N) and the bristle rate (m/s) of a block sliding at ``v_m_s``."""
+        v, n, z = np.broadcast_arrays(
+            np.asarray(v_m_s, float), np.asarray(normal_n, float), np.asarray(z_m, float)
         )
-        return -mu * normal_n * np.tanh(v_m_s / self.regularisation_velocity_m_s), 0.0
-
-
-@dataclass(frozen=True, slots=True)
-class LuGre:
-    """LuGre (Canudas de Wit et al. 1995), normal-load-scaled [L]:
-    dz/dt = v - sigma0 |v| z / g(v), g(v) = mu_c + (mu_s - mu_c) exp(-(v/v_s)^2),
-    F = -N (sigma0 z + sigma1 dz/dt + sigma2 v)."""
-
-    mu_static: float
-    mu_coulomb: float
-    stribeck_velocity_m_s: float
-    sigma0_per_m: float
-    sigma1_s_per_m: float
-    sigma2_s_per_m: float
-    n_states: int = 1
+        f, zd = np.empty(v.shape), np.empty(v.shape)
+        for k in np.ndindex(v.shape):
+            f[k], _, zd[k], _ = friction_2d(self.params, v[k], 0.0, n[k], z[k], 0.0)
+        if f.ndim == 0:
+            return float(f), float(zd)
+        return f, zd
 
     def g(self, v_m_s):
-        """The Stribeck function g(v) of the steady state (exponent 2)."""
-        return _stribeck(
-            v_m_s, self.mu_static, self.mu_coulomb, self.stribeck_velocity_m_s, 2.0, 0.0
-        )
+        """The Stribeck curve μ(|v|) (for LuGre: its steady-state g(v), exponent 2)."""
+        return np.vectorize(lambda v: stribeck_g(self.params, abs(v)))(v_m_s)
 
-    def force(self, v_m_s, normal_n, z_m=0.0):
-        """Friction force and dz/dt."""
-        zdot = v_m_s - self.sigma0_per_m * np.abs(v_m_s) * z_m / self.g(v_m_s)
-        f = -normal_n * (
-            self.sigma0_per_m * z_m + self.sigma1_s_per_m * zdot + self.sigma2_s_per_m * v_m_s
-        )
-        return f, zdot
+
+class RegularizedCoulomb(FrictionLaw):
+    """F = −μ_c N tanh(v / v_ε): the group's 2016 Coulomb model, smoothed [G][L]."""
+
+    __slots__ = ()
+
+
+class StribeckKarnopp(FrictionLaw):
+    """μ(v) = μ_c + (μ_s − μ_c) exp(−|v/v_s|^δ) + μ_v |v| with a smooth stick zone:
+    F = −μ(v) N tanh(v / v_ε) [L]."""
+
+    __slots__ = ()
+
+
+class LuGre(FrictionLaw):
+    """LuGre (Canudas de Wit et al. 1995), normal-load-scaled [L]:
+    dz/dt = v − σ0 |v| z / g(v), g(v) = μ_c + (μ_s − μ_c) exp(−(v/v_s)²),
+    F = −N (σ0 z + σ1 dz/dt + σ2 v); in the model z is a 2-vector in the sliding plane."""
+
+    __slots__ = ()
 
 
 FRICTION_LAWS = {"coulomb": RegularizedCoulomb, "stribeck": StribeckKarnopp, "lugre": LuGre}
 
 
-def friction_law(params, *, mu_static: float | None = None, mu_coulomb: float | None = None):
-    """The law named by ``params["friction"]["law"]``, built from the parameter tree.
+def friction_params(
+    params, *, mu_static: float | None = None, mu_coulomb: float | None = None
+) -> FrictionParams:
+    """The compiled law's parameters from the ``[friction]`` table.
 
     ``mu_static``/``mu_coulomb`` replace the dry values (three-body friction passes its own).
 
@@ -130,6 +114,12 @@ def friction_law(params, *, mu_static: float | None = None, mu_coulomb: float | 
         f["mu_static"] = mu_static
     if mu_coulomb is not None:
         f["mu_coulomb"] = mu_coulomb
-    cls = FRICTION_LAWS[name]
-    fields = [k for k in cls.__dataclass_fields__ if k != "n_states"]
-    return cls(**{k: float(f[k]) for k in fields})
+    return FrictionParams(LAW_CODES[name], *(float(f[k]) for k in _FIELDS))
+
+
+def friction_law(
+    params, *, mu_static: float | None = None, mu_coulomb: float | None = None
+) -> FrictionLaw:
+    """The law named by ``params["friction"]["law"]``, built from the parameter tree."""
+    fp = friction_params(params, mu_static=mu_static, mu_coulomb=mu_coulomb)
+    return FRICTION_LAWS[params["friction"]["law"]](fp)

@@ -2,12 +2,16 @@
 
 The schema below is the single source of truth: every parameter has its default (full scale),
 unit (also the suffix of its name), provenance tag ([T] thesis, [G] group paper, [L] literature,
-[R] reconstruction, [E] estimate; ``../shared/docs/model.md``) and meaning. Parameter files in
-``model/`` hold the values; ``with_overrides`` applies a run's factor settings.
+[R] reconstruction, [E] estimate; ``../shared/docs/model.md``), meaning, and the range of values
+that make physical sense (a mass is positive, a restitution coefficient lies in (0, 1], ...).
+Parameter files in ``model/`` hold the values; ``with_overrides`` applies a run's factor
+settings. A value outside its range, of the wrong type, or an unknown key is refused with one
+line naming the key.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
@@ -16,127 +20,309 @@ from shearer_doe.errors import InvalidParameterError
 
 __all__ = ["SCHEMA", "Param", "defaults", "load_parameters", "with_overrides"]
 
+_INF = math.inf
+
 
 @dataclass(frozen=True, slots=True)
 class Param:
-    """One parameter: default value (full scale), unit, provenance tag, meaning."""
+    """One parameter: default value (full scale), unit, provenance tag, meaning, and either
+    its allowed range ``[lo, hi]`` (``open_lo``: lo excluded; integers when ``integer``) or the
+    names it may take (``choices``)."""
 
     default: float | str
     unit: str
     tag: str
     meaning: str
+    lo: float = -_INF
+    hi: float = _INF
+    open_lo: bool = False
+    integer: bool = False
+    choices: tuple[str, ...] = ()
+
+    def check(self, path: str, value: Any, source: str) -> float | str:
+        """The value as stored (float or str); raises for a wrong type or a value outside."""
+        if self.choices:
+            if not isinstance(value, str) or value not in self.choices:
+                raise InvalidParameterError(
+                    f"{source}: `{path}` must be one of {list(self.choices)}; got {value!r}."
+                )
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise InvalidParameterError(f"{source}: `{path}` must be a number; got {value!r}.")
+        v = float(value)
+        low_ok = v > self.lo if self.open_lo else v >= self.lo
+        if not (math.isfinite(v) and low_ok and v <= self.hi) or (self.integer and v != round(v)):
+            raise InvalidParameterError(
+                f"{source}: `{path}` must be {self.range_text()}; got {value!r}."
+            )
+        return v
+
+    def range_text(self) -> str:
+        """The allowed range in words, e.g. ``a number > 0`` or ``an integer in [1, 2]``."""
+        kind = "an integer" if self.integer else "a number"
+        if self.hi == _INF:
+            return f"{kind} {'>' if self.open_lo else '>='} {self.lo:g}"
+        return f"{kind} in {'(' if self.open_lo else '['}{self.lo:g}, {self.hi:g}]"
 
 
-def _p(default, unit, tag, meaning) -> Param:
-    return Param(default, unit, tag, meaning)
+def _p(default, unit, tag, meaning, lo=-_INF, hi=_INF, *, open_lo=False, integer=False):
+    return Param(default, unit, tag, meaning, lo, hi, open_lo, integer)
+
+
+def _pos(default, unit, tag, meaning) -> Param:  # strictly positive
+    return Param(default, unit, tag, meaning, 0.0, _INF, True)
+
+
+def _nonneg(default, unit, tag, meaning) -> Param:
+    return Param(default, unit, tag, meaning, 0.0, _INF)
+
+
+def _choice(default, tag, meaning, *choices) -> Param:
+    return Param(default, "-", tag, meaning, choices=choices)
 
 
 SCHEMA: dict[str, dict[str, Param]] = {
     "body": {
-        "mass_kg": _p(55_000.0, "kg", "E", "shearer body incl. arms, drums, haulage units"),
-        "inertia_x_kg_m2": _p(2.0e4, "kg m^2", "E", "roll inertia about the c.g. (x)"),
-        "inertia_y_kg_m2": _p(1.6e5, "kg m^2", "E", "yaw inertia about the c.g. (y)"),
-        "inertia_z_kg_m2": _p(1.5e5, "kg m^2", "E", "pitch inertia about the c.g. (z)"),
-        "cg_height_m": _p(0.65, "m", "E", "c.g. height above the rail"),
-        "boot_spacing_m": _p(5.0, "m", "E", "distance between front and rear boots"),
-        "track_width_m": _p(0.9, "m", "E", "goaf-side guiding boots to coal-wall flat boots"),
-        "drum_longitudinal_m": _p(4.0, "m", "E", "drum centres ahead of / behind the c.g."),
-        "drum_lateral_m": _p(0.9, "m", "E", "drum centres toward the coal wall from the c.g."),
+        "mass_kg": _pos(55_000.0, "kg", "E", "shearer body incl. arms, drums, haulage units"),
+        "inertia_x_kg_m2": _pos(2.0e4, "kg m^2", "E", "roll inertia about the c.g. (x)"),
+        "inertia_y_kg_m2": _pos(1.6e5, "kg m^2", "E", "yaw inertia about the c.g. (y)"),
+        "inertia_z_kg_m2": _pos(1.5e5, "kg m^2", "E", "pitch inertia about the c.g. (z)"),
+        "cg_height_m": _pos(0.65, "m", "E", "c.g. height above the rail"),
+        "boot_spacing_m": _pos(5.0, "m", "E", "distance between front and rear boots"),
+        "track_width_m": _pos(0.9, "m", "E", "goaf-side guiding boots to coal-wall flat boots"),
+        "drum_longitudinal_m": _nonneg(4.0, "m", "E", "drum centres ahead of / behind the c.g."),
+        "drum_lateral_m": _nonneg(0.9, "m", "E", "drum centres toward the coal wall from the c.g."),
     },
     "boot": {
-        "guide_mass_kg": _p(250.0, "kg", "E", "mass of one guiding boot"),
-        "flat_mass_kg": _p(200.0, "kg", "E", "mass of one flat boot"),
-        "connection_stiffness_n_per_m": _p(5.0e8, "N/m", "E", "boot-body shaft/pin spring"),
-        "connection_damping_n_s_per_m": _p(2.0e4, "N s/m", "E", "boot-body damping"),
-        "contact_stiffness_vertical_n_per_m": _p(5.0e8, "N/m", "E", "boot-rail K, top/hook"),
-        "contact_stiffness_lateral_n_per_m": _p(2.0e8, "N/m", "E", "boot-rail K, flanks"),
-        "contact_exponent": _p(1.0, "-", "R", "n of F = K d^n (1 flat face, 1.5 Hertz point)"),
-        "restitution": _p(0.5, "-", "E", "coefficient of restitution, steel with coal dust"),
-        "impact_velocity_m_s": _p(0.05, "m/s", "R", "reference approach speed v- of the damping"),
-        "clearance_vertical_m": _p(0.003, "m", "E", "guiding boot hook clearance"),
-        "clearance_lateral_m": _p(0.003, "m", "E", "guiding boot flank clearance"),
-        "contact_area": _p(
-            "winkler", "-", "R", "top-face model: winkler (area integral under tilt) or point"
+        "guide_mass_kg": _pos(250.0, "kg", "E", "mass of one guiding boot"),
+        "flat_mass_kg": _pos(200.0, "kg", "E", "mass of one flat boot"),
+        "guide_pitch_inertia_kg_m2": _pos(
+            5.2, "kg m^2", "E", "guiding boot's inertia about its shaft (m a^2 / 12)"
         ),
-        "guide_face_length_m": _p(0.5, "m", "E", "guiding boot sliding face, along the face x"),
-        "guide_face_width_m": _p(0.1, "m", "E", "guiding boot sliding face, across it (z)"),
-        "flat_face_length_m": _p(0.4, "m", "E", "flat boot sliding face, along the face x"),
-        "flat_face_width_m": _p(0.2, "m", "E", "flat boot sliding face, across it (z)"),
-        "guide_pin": _p(
-            "free", "-", "R", "guiding boot on its wheel shaft: free (self-aligns) or seized"
+        "flat_pitch_inertia_kg_m2": _pos(
+            2.7, "kg m^2", "E", "flat boot's inertia about its pin (m a^2 / 12)"
         ),
-        "flat_pin": _p(
-            "free", "-", "R", "flat boot pin: free (self-aligns in pitch) or seized (tilts)"
+        "free_pin_damping_fraction": _p(
+            0.01,
+            "-",
+            "R",
+            "rotational damping of a free pin as a fraction of a seized one's (no stiffness: "
+            "the boot turns freely, but does not spin when it leaves its rail)",
+            0.0,
+            1.0,
+        ),
+        "connection_stiffness_n_per_m": _pos(5.0e8, "N/m", "E", "boot-body shaft/pin spring"),
+        "connection_damping_ratio": _p(
+            0.03,
+            "-",
+            "E",
+            "structural damping of the boot-body connections, as the damping ratio it gives "
+            "the body bounce mode (model.md §3: 0.02-0.05)",
+            0.0,
+            0.99,
+        ),
+        "contact_stiffness_vertical_n_per_m": _pos(5.0e8, "N/m", "E", "boot-rail K, top/hook"),
+        "contact_stiffness_lateral_n_per_m": _pos(2.0e8, "N/m", "E", "boot-rail K, flanks"),
+        "contact_exponent": _p(1.0, "-", "R", "n of F = K d^n (1 flat face, 1.5 Hertz)", 1.0, 2.0),
+        "contact_damping": _choice(
+            "lankarani-nikravesh",
+            "L",
+            "contact damping law: hunt-crossley or lankarani-nikravesh",
+            "hunt-crossley",
+            "lankarani-nikravesh",
+        ),
+        "restitution": _p(
+            0.5,
+            "-",
+            "E",
+            "coefficient of restitution, steel with coal dust",
+            0.0,
+            1.0,
+            open_lo=True,
+        ),
+        "impact_velocity_m_s": _pos(0.05, "m/s", "R", "reference approach speed v- of the damping"),
+        "clearance_vertical_m": _pos(0.003, "m", "E", "guiding boot hook clearance"),
+        "clearance_lateral_m": _pos(0.003, "m", "E", "guiding boot flank clearance"),
+        "contact_area": _choice(
+            "winkler",
+            "R",
+            "top-face model: winkler (area integral under tilt) or point",
+            "winkler",
+            "point",
+        ),
+        "guide_face_length_m": _pos(0.5, "m", "E", "guiding boot sliding face, along the face x"),
+        "guide_face_width_m": _pos(0.1, "m", "E", "guiding boot sliding face, across it (z)"),
+        "flat_face_length_m": _pos(0.4, "m", "E", "flat boot sliding face, along the face x"),
+        "flat_face_width_m": _pos(0.2, "m", "E", "flat boot sliding face, across it (z)"),
+        "guide_pin": _choice(
+            "free",
+            "R",
+            "guiding boot on its wheel shaft: free (self-aligns) or seized",
+            "free",
+            "seized",
+        ),
+        "flat_pin": _choice(
+            "free",
+            "R",
+            "flat boot pin: free (self-aligns in pitch) or seized (tilts)",
+            "free",
+            "seized",
         ),
     },
     "friction": {
-        "law": _p("lugre", "-", "R", "coulomb, stribeck or lugre (registry name)"),
-        "mu_static": _p(0.30, "-", "E", "static friction coefficient, dry steel"),
-        "mu_coulomb": _p(0.20, "-", "E", "kinetic (Coulomb) friction coefficient, dry steel"),
-        "stribeck_velocity_m_s": _p(5.0e-3, "m/s", "E", "Stribeck velocity v_s"),
-        "stribeck_exponent": _p(2.0, "-", "L", "Stribeck shape exponent"),
-        "viscous_s_per_m": _p(0.0, "s/m", "E", "load-scaled viscous term mu_v"),
-        "sigma0_per_m": _p(5.0e4, "1/m", "E", "LuGre bristle stiffness (load-scaled)"),
-        "sigma1_s_per_m": _p(30.0, "s/m", "E", "LuGre bristle damping (load-scaled)"),
-        "sigma2_s_per_m": _p(0.0, "s/m", "E", "LuGre viscous term (load-scaled)"),
-        "regularisation_velocity_m_s": _p(5.0e-4, "m/s", "L", "v_eps of tanh(v/v_eps)"),
+        "law": _choice(
+            "lugre",
+            "R",
+            "coulomb, stribeck or lugre (registry name)",
+            "coulomb",
+            "stribeck",
+            "lugre",
+        ),
+        "mu_static": _p(0.30, "-", "E", "static friction coefficient, dry steel", 0.0, 2.0),
+        "mu_coulomb": _p(
+            0.20,
+            "-",
+            "E",
+            "kinetic (Coulomb) friction coefficient, dry steel",
+            0.0,
+            2.0,
+            open_lo=True,
+        ),
+        "stribeck_velocity_m_s": _pos(5.0e-3, "m/s", "E", "Stribeck velocity v_s"),
+        "stribeck_exponent": _pos(2.0, "-", "L", "Stribeck shape exponent"),
+        "viscous_s_per_m": _nonneg(0.0, "s/m", "E", "load-scaled viscous term mu_v"),
+        "sigma0_per_m": _pos(5.0e4, "1/m", "E", "LuGre bristle stiffness (load-scaled)"),
+        "sigma1_s_per_m": _nonneg(30.0, "s/m", "E", "LuGre bristle damping (load-scaled)"),
+        "sigma2_s_per_m": _nonneg(0.0, "s/m", "E", "LuGre viscous term (load-scaled)"),
+        "regularisation_velocity_m_s": _pos(5.0e-4, "m/s", "L", "v_eps of tanh(v/v_eps)"),
     },
     "three_body": {
-        "powder_fraction": _p(0.0, "-", "R", "coal powder supplied to the gap, 0 dry..1 filled"),
-        "particle_size_m": _p(5.0e-5, "m", "E", "coal particle size d (does not scale)"),
-        "moisture": _p(0.0, "-", "E", "moisture fraction of the powder"),
-        "roughness_ra_m": _p(1.6e-6, "m", "E", "Ra of each surface (does not scale)"),
-        "mu_metal": _p(0.30, "-", "E", "asperity (steel-steel) friction"),
-        "mu_powder": _p(0.12, "-", "E", "coal-layer shear friction tau/p"),
-        "phi_max": _p(0.8, "-", "R", "largest load share the powder can take"),
-        "kappa": _p(2.0, "-", "R", "gap-filling rate constant"),
-        "asperity_slope_rad": _p(0.05, "rad", "R", "asperity slope for the ploughing term"),
-        "rolling_reduction": _p(
-            0.3, "-", "R", "friction reduction by rolling particles d >> sigma"
+        "powder_fraction": _p(
+            0.0, "-", "R", "coal powder supplied to the gap, 0 dry..1 filled", 0.0, 1.0
         ),
-        "wet_mu_increase": _p(0.5, "-", "R", "relative rise of mu_powder per unit moisture"),
+        "particle_size_m": _pos(5.0e-5, "m", "E", "coal particle size d (does not scale)"),
+        "moisture": _p(0.0, "-", "E", "moisture fraction of the powder", 0.0, 1.0),
+        "roughness_ra_m": _pos(1.6e-6, "m", "E", "Ra of each surface (does not scale)"),
+        "mu_metal": _p(0.30, "-", "E", "asperity (steel-steel) friction", 0.0, 2.0),
+        "mu_powder": _p(0.12, "-", "E", "coal-layer shear friction tau/p", 0.0, 2.0),
+        "phi_max": _p(0.8, "-", "R", "largest load share the powder can take", 0.0, 1.0),
+        "kappa": _nonneg(2.0, "-", "R", "gap-filling rate constant"),
+        "asperity_slope_rad": _p(
+            0.05, "rad", "R", "asperity slope for the ploughing term", 0.0, 1.5
+        ),
+        "rolling_reduction": _p(
+            0.3, "-", "R", "friction reduction by rolling particles d >> sigma", 0.0, 1.0
+        ),
+        "wet_mu_increase": _nonneg(0.5, "-", "R", "relative rise of mu_powder per 10 % moisture"),
     },
     "mesh": {
-        "pin_pitch_m": _p(0.126, "m", "E", "pin-rack pitch p"),
-        "pitch_radius_m": _p(0.25, "m", "E", "drive-wheel pitch radius r_p"),
-        "pressure_angle_deg": _p(20.0, "deg", "E", "pressure angle alpha_p"),
-        "single_pair_stiffness_n_per_m": _p(2.0e9, "N/m", "E", "Hertz + bending, one pair"),
-        "contact_ratio": _p(1.3, "-", "E", "mean number of pairs in mesh"),
-        "backlash_m": _p(0.003, "m", "G", "half backlash b (2b = 6 mm, 2016 model)"),
-        "damping_ratio": _p(0.05, "-", "E", "mesh damping ratio zeta_m"),
-        "harmonics": _p(8.0, "-", "R", "Fourier harmonics of the mesh stiffness"),
-        "wheel_mass_kg": _p(450.0, "kg", "E", "drive wheel + shaft"),
-        "wheel_inertia_kg_m2": _p(15.0, "kg m^2", "E", "drive wheel polar inertia"),
-        "bearing_stiffness_n_per_m": _p(1.0e9, "N/m", "E", "walking-box bearing radial k_b"),
-        "bearing_damping_n_s_per_m": _p(1.0e4, "N s/m", "E", "bearing damping c_b"),
-        "drive_stiffness_n_m_per_rad": _p(5.0e6, "N m/rad", "E", "drive train k_t at the wheel"),
-        "drive_damping_n_m_s_per_rad": _p(1.0e4, "N m s/rad", "E", "drive train c_t"),
-        "pitch_error_m": _p(5.0e-4, "m", "E", "pin pitch error amplitude e_p"),
+        "pin_pitch_m": _pos(0.126, "m", "E", "pin-rack pitch p"),
+        "pitch_radius_m": _pos(0.25, "m", "E", "drive-wheel pitch radius r_p"),
+        "pressure_angle_deg": _p(20.0, "deg", "E", "pressure angle alpha_p", 0.0, 45.0),
+        "single_pair_stiffness_n_per_m": _pos(2.0e9, "N/m", "E", "Hertz + bending, one pair"),
+        "contact_ratio": _p(1.3, "-", "E", "mean number of pairs in mesh", 1.0, 2.0),
+        "backlash_m": _nonneg(0.003, "m", "G", "half backlash b (2b = 6 mm, 2016 model)"),
+        "damping_ratio": _p(0.05, "-", "E", "mesh damping ratio zeta_m", 0.0, 0.99),
+        "harmonics": _p(
+            8.0, "-", "R", "Fourier harmonics of the mesh stiffness", 0.0, 64.0, integer=True
+        ),
+        "wheel_mass_kg": _pos(450.0, "kg", "E", "drive wheel + shaft"),
+        "wheel_inertia_kg_m2": _pos(15.0, "kg m^2", "E", "drive wheel polar inertia"),
+        "bearing_stiffness_n_per_m": _pos(1.0e9, "N/m", "E", "walking-box bearing radial k_b"),
+        "bearing_damping_ratio": _p(
+            0.03, "-", "E", "damping ratio of a wheel on its bearings (model.md §3)", 0.0, 0.99
+        ),
+        "drive_stiffness_n_m_per_rad": _pos(5.0e6, "N m/rad", "E", "drive train k_t at the wheel"),
+        "drive_damping_n_m_s_per_rad": _nonneg(1.0e4, "N m s/rad", "E", "drive train c_t"),
+        "pitch_error_m": _nonneg(5.0e-4, "m", "E", "pin pitch error amplitude e_p"),
     },
     "excitation": {
-        "front_drum_load_scale": _p(1.0, "-", "R", "scale of the front drum cutting load"),
-        "rear_drum_load_scale": _p(1.0, "-", "R", "scale of the rear drum cutting load"),
-        "cutting_power_w": _p(5.0e5, "W", "T", "cutting motor power per drum"),
-        "drum_speed_rpm": _p(30.0, "1/min", "E", "drum speed n_d"),
-        "drum_radius_m": _p(1.0, "m", "E", "drum radius R_D"),
-        "efficiency": _p(0.85, "-", "E", "cutting transmission efficiency"),
-        "kappa_x": _p(0.7, "-", "G", "F_x0 / F_y0 (pick wear)"),
-        "kappa_z": _p(0.25, "-", "G", "F_z0 / F_y0 (drum structure)"),
-        "fluctuation": _p(0.3, "-", "G", "K_D of R(t) = R0 (1 + K_D xi(t))"),
-        "picks": _p(42.0, "-", "E", "picks per drum"),
-        "coal_strength_cov": _p(0.2, "-", "E", "coefficient of variation of coal strength"),
-        "pan_length_m": _p(1.5, "m", "E", "AFC pan length (rail joints)"),
-        "joint_angle_vertical_deg": _p(0.5, "deg", "E", "rms vertical pan-joint angle"),
-        "joint_angle_lateral_deg": _p(0.2, "deg", "E", "rms lateral pan-joint angle"),
+        "source": _choice(
+            "drums",
+            "R",
+            "what loads the drum positions: drums (cutting loads, the shearer) or exciter (an "
+            "imposed load, the 1:10 prototype, which cannot cut coal: model.md §8)",
+            "drums",
+            "exciter",
+        ),
+        "front_drum_load_scale": _nonneg(
+            1.0, "-", "R", "scale of the load at the front drum (cutting load or exciter)"
+        ),
+        "rear_drum_load_scale": _nonneg(
+            1.0, "-", "R", "scale of the load at the rear drum (cutting load or exciter)"
+        ),
+        "cutting_power_w": _nonneg(5.0e5, "W", "T", "cutting motor power per drum"),
+        "drum_speed_rpm": _pos(30.0, "1/min", "E", "drum speed n_d"),
+        "drum_radius_m": _pos(1.0, "m", "E", "drum radius R_D"),
+        "efficiency": _p(0.85, "-", "E", "cutting transmission efficiency", 0.0, 1.0, open_lo=True),
+        "kappa_x": _nonneg(0.7, "-", "G", "F_x0 / F_y0 (pick wear)"),
+        "kappa_z": _nonneg(0.25, "-", "G", "F_z0 / F_y0 (drum structure)"),
+        "fluctuation": _p(
+            0.3,
+            "-",
+            "G",
+            "K_D of R(t) = R0 (1 + K_D xi(t)): the drum-level fluctuation of the coal's "
+            "cutting resistance (xi: unit variance, correlated over one drum revolution)",
+            0.0,
+            1.0,
+        ),
+        "picks": _p(42.0, "-", "E", "picks per drum", 1.0, 1000.0, integer=True),
+        "engagement_arc_deg": _p(
+            180.0,
+            "deg",
+            "E",
+            "arc of the drum's turn over which a pick cuts",
+            0.0,
+            360.0,
+            open_lo=True,
+        ),
+        "coal_strength_cov": _p(
+            0.2, "-", "E", "coefficient of variation of one pick's cutting force", 0.0, 1.0
+        ),
+        "pan_length_m": _pos(1.5, "m", "E", "AFC pan length (rail joints)"),
+        "joint_angle_vertical_deg": _p(0.5, "deg", "E", "rms vertical pan-joint angle", 0.0, 10.0),
+        "joint_angle_lateral_deg": _p(0.2, "deg", "E", "rms lateral pan-joint angle", 0.0, 10.0),
+    },
+    "exciter": {
+        "amplitude_weight_fraction": _nonneg(
+            0.05,
+            "-",
+            "E",
+            "amplitude of the periodic exciter force at each drum position, as a fraction of "
+            "the machine's weight",
+        ),
+        "mean_weight_fraction": _nonneg(
+            0.0, "-", "E", "static imposed load at each drum position, fraction of the weight"
+        ),
+        "frequency_hz": _pos(
+            10.0,
+            "Hz",
+            "E",
+            "exciter frequency (full-scale equivalent; 100 Hz on the 1:10 prototype), below "
+            "the body bounce mode so that the response does not hinge on one resonance",
+        ),
+        "second_harmonic_ratio": _nonneg(
+            0.3, "-", "E", "amplitude of the second harmonic relative to the fundamental"
+        ),
+        "random_fraction": _nonneg(
+            0.2, "-", "E", "rms of the band-limited random content relative to the amplitude"
+        ),
+        "random_band_hz": _pos(
+            50.0, "Hz", "E", "upper edge of the random content (full-scale equivalent)"
+        ),
     },
     "condition": {
-        "pitch_deg": _p(0.0, "deg", "T", "pitch alpha about z (俯仰)"),
-        "roll_deg": _p(0.0, "deg", "T", "roll beta about x (侧倾)"),
-        "swing_deg": _p(0.0, "deg", "T", "swing gamma about y (oblique cutting, 斜切)"),
+        "pitch_deg": _p(0.0, "deg", "T", "pitch alpha about z (俯仰)", -45.0, 45.0),
+        "roll_deg": _p(0.0, "deg", "T", "roll beta about x (侧倾)", -30.0, 30.0),
+        "swing_deg": _p(
+            0.0, "deg", "T", "swing gamma about y (oblique cutting, 斜切)", -30.0, 30.0
+        ),
     },
     "operation": {
-        "haulage_speed_m_min": _p(4.0, "m/min", "G", "haulage speed v_h (2016 case 4 m/min)"),
-        "gravity_m_s2": _p(9.80665, "m/s^2", "L", "standard gravity (not scaled)"),
+        "haulage_speed_m_min": _p(
+            4.0, "m/min", "G", "haulage speed v_h (2016 case 4 m/min)", 0.0, 60.0
+        ),
+        "gravity_m_s2": _nonneg(9.80665, "m/s^2", "L", "standard gravity (not scaled)"),
     },
 }
 
@@ -144,6 +330,15 @@ SCHEMA: dict[str, dict[str, Param]] = {
 def defaults() -> dict[str, dict[str, Any]]:
     """The full-scale default value of every parameter."""
     return {sec: {k: p.default for k, p in keys.items()} for sec, keys in SCHEMA.items()}
+
+
+def _cross_checks(tree: dict[str, dict[str, Any]], source: str) -> None:
+    f = tree["friction"]
+    if f["mu_static"] < f["mu_coulomb"]:
+        raise InvalidParameterError(
+            f"{source}: `friction.mu_static` must be >= `friction.mu_coulomb` "
+            f"({f['mu_coulomb']:g}); got {f['mu_static']:g}."
+        )
 
 
 def _check(tree: dict, source: str) -> dict[str, dict[str, Any]]:
@@ -162,12 +357,8 @@ def _check(tree: dict, source: str) -> dict[str, dict[str, Any]]:
                 raise InvalidParameterError(
                     f"{source}: unknown key `{sec}.{key}`; [{sec}] has {sorted(SCHEMA[sec])}."
                 )
-            kind = str if isinstance(SCHEMA[sec][key].default, str) else float
-            if kind is float and (isinstance(value, bool) or not isinstance(value, (int, float))):
-                raise InvalidParameterError(
-                    f"{source}: `{sec}.{key}` must be a number; got {value!r}."
-                )
-            out[sec][key] = float(value) if kind is float else str(value)
+            out[sec][key] = SCHEMA[sec][key].check(f"{sec}.{key}", value, source)
+    _cross_checks(out, source)
     return out
 
 
@@ -177,7 +368,15 @@ def load_parameters(tree: dict, *, source: str = "parameters") -> MappingProxyTy
     Raises
     ------
     InvalidParameterError
-        Unknown section or key (the message lists the allowed ones), or a non-numeric value.
+        Unknown section or key (the message lists the allowed ones), a value of the wrong
+        type, or one outside its physical range (the message gives the range).
+
+    Examples
+    --------
+    >>> load_parameters({"boot": {"guide_mass_kg": -1.0}})  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    shearer_doe.errors.InvalidParameterError: ...`boot.guide_mass_kg` must be a number > 0; ...
     """
     checked = _check(tree, source)
     return MappingProxyType({k: MappingProxyType(v) for k, v in checked.items()})
@@ -189,7 +388,7 @@ def with_overrides(params: MappingProxyType, overrides: dict[str, Any]) -> Mappi
     Raises
     ------
     InvalidParameterError
-        For a path that is not a model parameter.
+        For a path that is not a model parameter, or a value it cannot take.
 
     Examples
     --------

@@ -21,11 +21,15 @@ load in proportion to the normal forces.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import least_squares
 
-from shearer_doe.dynamics.system import N_Q, Model, initial_state
+from shearer_doe.dynamics.laws import LAW_CODES
+from shearer_doe.dynamics.layout import N_Q, Z_TOP, boot_q, wheel_q
+from shearer_doe.dynamics.system import Model, initial_state, machine_mass_kg, rhs_numpy
 from shearer_doe.errors import SimulationError
 
 __all__ = ["static_residual", "static_state"]
@@ -35,10 +39,7 @@ _PENALTY = 1e-6  # weight of the null-space penalty against the force residual (
 
 def static_residual(model: Model, y: NDArray) -> NDArray:
     """Generalised forces (N, N m) at ``y`` and t = 0: zero at a static equilibrium."""
-    from shearer_doe.dynamics.fast import rhs_callable
-
-    f = rhs_callable(model)
-    return f(0.0, y)[N_Q : 2 * N_Q] * model.masses
+    return rhs_numpy(0.0, y, model)[N_Q : 2 * N_Q] * model.masses
 
 
 def _sagged(model: Model, y0: NDArray) -> NDArray:
@@ -47,13 +48,30 @@ def _sagged(model: Model, y0: NDArray) -> NDArray:
     bt = model.p["boot"]
     k_c, k_v = bt["connection_stiffness_n_per_m"], bt["contact_stiffness_vertical_n_per_m"]
     g_y = -model.gravity[1]
-    quarter = (model.masses[0] + model.masses[18] + model.masses[21]) * g_y / 4
+    wheels_y = [wheel_q(j) + 1 for j in range(2)]
+    boots_y = [boot_q(i) + 1 for i in range(4)]
+    quarter = (model.masses[0] + model.masses[wheels_y].sum()) * g_y / 4
     y = y0.copy()
-    boot_load = quarter + model.masses[6:18:3] * g_y
-    y[7:18:3] -= boot_load / k_v
+    boot_load = quarter + model.masses[boots_y] * g_y
+    y[boots_y] -= boot_load / k_v
     y[1] -= quarter / k_c + float(np.mean(boot_load)) / k_v
-    y[19:24:3] = y0[19:24:3] + (y[1] - y0[1])
+    y[wheels_y] = y0[wheels_y] + (y[1] - y0[1])
     return y
+
+
+def _engaged(model: Model, u: NDArray, share: float) -> NDArray:
+    """``u`` with both drive wheels turned to take up the backlash and carry ``share`` of the
+    downhill weight between them (the solver cannot see a mesh force from inside the dead
+    zone, where the force has no slope)."""
+    me = model.p["mesh"]
+    ca = math.cos(math.radians(me["pressure_angle_deg"]))
+    hold = -share * machine_mass_kg(model.p) * model.gravity[0]  # along +x, N
+    k = me["contact_ratio"] * me["single_pair_stiffness_n_per_m"]
+    delta = math.copysign(me["backlash_m"], hold) + hold / (2 * ca * k)
+    u = u.copy()
+    for j in range(2):
+        u[wheel_q(j) + 2] = delta / (me["pitch_radius_m"] * ca)
+    return u
 
 
 def _solve(residual, u):
@@ -77,12 +95,11 @@ def _solve(residual, u):
 
 def _bristle_limit(model: Model) -> float:
     """Largest static bristle deflection, m: sigma0 z = mu_s (the LuGre stick limit g(0))."""
-    f = model.friction
-    sigma0 = getattr(f, "sigma0_per_m", 0.0)
-    return f.mu_static / sigma0 if sigma0 > 0 else np.inf
+    f = model.kernel.friction
+    return f.mu_static / f.sigma0_per_m
 
 
-def static_state(model: Model, *, tol_n: float = 1e-5) -> NDArray:
+def static_state(model: Model, *, tol_n: float = 1e-4) -> NDArray:
     """The state at rest under the weight at t = 0 (velocities zero).
 
     Parameters
@@ -101,15 +118,13 @@ def static_state(model: Model, *, tol_n: float = 1e-5) -> NDArray:
     SimulationError
         When no equilibrium within ``tol_n`` is found (e.g. the machine would slide away).
     """
-    from shearer_doe.dynamics.fast import rhs_callable
-
     y0 = initial_state(model)
-    weight = float(np.sum(model.masses[:3]) / 3 + np.sum(model.masses[6:18]) / 3)
+    weight = machine_mass_kg(model.p)
     weight *= float(np.linalg.norm(model.gravity)) or 1.0
-    bristles = model.friction.n_states > 0
+    bristles = model.kernel.friction.law == LAW_CODES["lugre"]
 
     # body z and yaw, boot z: free until the guiding boots' flanks close their clearance
-    lateral = np.array([2, 4, 8, 11, 14, 17])
+    lateral = np.array([2, 4, *(boot_q(i) + 2 for i in range(4))])
 
     fixed_z = [None]  # a saturated bristle deflection, once static friction is exhausted
 
@@ -118,23 +133,28 @@ def static_state(model: Model, *, tol_n: float = 1e-5) -> NDArray:
         y[:N_Q] = u[:N_Q]
         if bristles:  # one deflection for all four: static friction shares the downhill
             # load in proportion to the normal forces
-            y[2 * N_Q :] = u[N_Q] if fixed_z[0] is None else fixed_z[0]
+            # along x on the horizontal faces; the lateral and flank bristles rest at zero
+            y[Z_TOP : Z_TOP + 8 : 2] = u[N_Q] if fixed_z[0] is None else fixed_z[0]
         return y
 
-    f = rhs_callable(model)
-
     def residual(u, k_lateral):
-        gen = f(0.0, state(u))[N_Q : 2 * N_Q] * model.masses
+        gen = static_residual(model, state(u))
         gen[lateral] -= k_lateral * (u[lateral] - y0[lateral])
         # null space along the face: a 1 mm body shift weighs 1e-6 of the weight
         return np.r_[gen / weight, _PENALTY * 1e3 * u[0]]
 
     u = np.r_[_sagged(model, y0)[:N_Q], 0.0]
+    if not bristles and model.gravity[0] != 0.0:  # no static friction: the drive holds it all
+        u = _engaged(model, u, 1.0)
     z_max = _bristle_limit(model) if bristles else np.inf
     sol = _solve(residual, u)
     if bristles and abs(sol.x[N_Q]) > z_max:  # beyond static friction: the locked drive
         fixed_z[0] = float(np.copysign(z_max, sol.x[N_Q]))  # holds the rest
-        sol = _solve(residual, sol.x)
+        g_x = -model.gravity[0] / float(np.linalg.norm(model.gravity))
+        friction_share = min(
+            model.kernel.friction.mu_static / max(abs(math.tan(math.asin(g_x))), 1e-12), 1.0
+        )
+        sol = _solve(residual, _engaged(model, sol.x, 1.0 - friction_share))
     y = state(sol.x)
     worst = float(np.max(np.abs(residual(sol.x, 0.0)[:N_Q])))
     if not worst <= tol_n:

@@ -1,29 +1,40 @@
-"""Simulation of one run: integrate the model and sample the outputs (accelerations, forces).
+"""Simulation of one run: integrate the model, sample the outputs, measure their uncertainty.
 
-One entry point, :func:`simulate`, with keyword settings (:class:`SimSettings`): the method is a
-validated name handed to :func:`scipy.integrate.solve_ivp`; a failed integration raises
-:class:`~shearer_doe.errors.SimulationError` with the solver's status and message. The
-accelerations are sampled at ``oversample`` x ``fs_out_hz`` from the dense solution, low-pass
-filtered and decimated (anti-aliasing), and the start-up transient ``discard_s`` is cut.
+One entry point, :func:`simulate`, with keyword settings (:class:`SimSettings`). The outputs
+(every channel of :data:`~shearer_doe.dynamics.layout.CHANNELS`) are recorded at
+``oversample`` x ``fs_out_hz``, low-pass filtered and decimated as they stream in (a
+zero-phase FIR, the one :func:`scipy.signal.decimate` designs), and the start-up transient
+``discard_s`` is cut. Every boot acceleration's RMS carries its batch-means standard error
+(:func:`shearer_doe._stats.batch_means`); with ``target_rel_se`` the run is extended, from
+where it stopped, until every boot RMS meets it or ``max_duration_s`` is reached (the result
+says which). A failed integration raises :class:`~shearer_doe.errors.SimulationError`.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+import math
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy import signal
 from scipy.integrate import solve_ivp
 
+from shearer_doe._stats import batch_means
+from shearer_doe.dynamics.kernel import integrate_rk4, record_row, rhs_callable
+from shearer_doe.dynamics.layout import BOOTS, CHANNELS, N_RECORD
 from shearer_doe.dynamics.preload import static_state
-from shearer_doe.dynamics.system import BOOTS, N_Q, build_model, initial_state
+from shearer_doe.dynamics.system import build_model, initial_state
 from shearer_doe.errors import InvalidParameterError, SimulationError
 
-__all__ = ["METHODS", "SimResult", "SimSettings", "simulate"]
+__all__ = ["BOOT_CHANNELS", "METHODS", "SimResult", "SimSettings", "simulate"]
 
 ROTATIONS = ("body_roll_rad", "body_yaw_rad", "body_pitch_rad")
-METHODS = ("etd4", "rk4", "LSODA", "Radau", "BDF", "RK45", "DOP853")
+METHODS = ("rk4", "LSODA", "Radau", "BDF", "RK45", "DOP853")
+BOOT_CHANNELS = tuple(f"{b}_{a}" for b in BOOTS for a in "xyz")
+_NAMES = tuple(name for name, _ in CHANNELS)
+_COL = {name: k for k, name in enumerate(_NAMES)}
+STICK_SPEED_M_S = 1e-3  # a boot sliding slower than this (in its plane) is sticking
 
 
 @dataclass(frozen=True, slots=True)
@@ -33,32 +44,34 @@ class SimSettings:
     Attributes
     ----------
     duration_s : float
-        Simulated time after the start-up transient is discarded... in total, s.
+        Simulated time including the discarded start-up, s (the shortest record when
+        ``target_rel_se`` is set).
     discard_s : float
         Start-up transient cut from the outputs, s.
     fs_out_hz : float
         Output sampling rate, Hz.
     method : str
-        ``"rk4"`` (default: compiled classic RK4), ``"etd4"`` (compiled exponential RK4,
-        which integrates the stiff boot-local decay exactly: stable at steps 10x larger, and
-        at 12.5 µs within 1 % of Radau on the y/z channels, but up to 8 % off on x where the
-        boots stick and slip hard) or a scipy ``solve_ivp`` method name, run on the same
-        compiled right-hand side.
+        ``"rk4"`` (default: compiled classic RK4 with step ``dt_s``) or a scipy ``solve_ivp``
+        method name, run on the same compiled right-hand side.
     dt_s : float
-        Step of ``rk4``/``etd4`` (an upper bound: the step used divides the internal sampling
-        interval). At 1:10, ``rk4`` must resolve the LuGre/contact damping (5 µs: within
-        0.3 % of Radau; 10 µs diverged on a thesis L16 run); ``etd4`` only the fastest boot
-        oscillation (12.5 µs for y/z, 6.25 µs for x under heavy stick-slip).
-    rtol, atol : float
-    max_step_s : float
+        Step of ``rk4`` (an upper bound: the step used divides the internal sampling
+        interval).
+    rtol, atol, max_step_s : float
+        Tolerances of the ``solve_ivp`` methods.
     oversample : int
         Internal sampling factor before the anti-alias decimation.
     preload : bool
         Start from the static equilibrium under the weight (:func:`static_state`) instead of
         the unloaded rest geometry.
     max_rotation_rad : float
-        Largest body rotation the small-angle model accepts; beyond it the run fails (the
-        loads are tipping the machine over and the numbers would mean nothing).
+        Largest body rotation the small-angle model accepts; beyond it the run fails.
+    target_rel_se : float or None
+        Extend the run until the relative standard error of every boot acceleration's RMS is
+        at most this (``rk4`` only).
+    max_duration_s : float or None
+        Cap of the extension, s (default 4 x ``duration_s``).
+    batch_s : float
+        Initial batch length of the batch-means standard errors, s.
     """
 
     duration_s: float = 2.0
@@ -72,6 +85,9 @@ class SimSettings:
     oversample: int = 4
     preload: bool = True
     max_rotation_rad: float = 0.05
+    target_rel_se: float | None = None
+    max_duration_s: float | None = None
+    batch_s: float = 1.0
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -84,9 +100,39 @@ class SimSettings:
             )
         if not isinstance(self.preload, bool):
             raise InvalidParameterError(f"`preload` must be true or false; got {self.preload!r}.")
-        for key in ("fs_out_hz", "rtol", "atol", "max_step_s", "dt_s", "max_rotation_rad"):
+        for key in (
+            "fs_out_hz",
+            "rtol",
+            "atol",
+            "max_step_s",
+            "dt_s",
+            "max_rotation_rad",
+            "batch_s",
+        ):
             if not getattr(self, key) > 0:
                 raise InvalidParameterError(f"`{key}` must be > 0; got {getattr(self, key)}.")
+        if not (isinstance(self.oversample, int) and self.oversample >= 1):
+            raise InvalidParameterError(
+                f"`oversample` must be an integer >= 1; got {self.oversample!r}."
+            )
+        if self.target_rel_se is not None and not 0 < self.target_rel_se < 1:
+            raise InvalidParameterError(
+                f"`target_rel_se` must be in (0, 1); got {self.target_rel_se!r}."
+            )
+        if self.target_rel_se is not None and self.method != "rk4":
+            raise InvalidParameterError("`target_rel_se` needs method = 'rk4'.")
+        if self.max_duration_s is not None and not self.max_duration_s >= self.duration_s:
+            raise InvalidParameterError(
+                f"`max_duration_s` must be >= duration_s ({self.duration_s}); got "
+                f"{self.max_duration_s!r}."
+            )
+
+    @property
+    def cap_s(self) -> float:
+        """The longest the run may become, s."""
+        if self.target_rel_se is None:
+            return self.duration_s
+        return self.max_duration_s or 4 * self.duration_s
 
     def to_dict(self) -> dict:
         """JSON-ready form."""
@@ -97,9 +143,12 @@ class SimSettings:
 class SimResult:
     """Outputs of one run, sampled at ``fs_hz`` after the discarded start-up.
 
-    ``channels`` holds the 12 boot accelerations ``<boot>_<axis>`` (m/s², machine axes) and
-    ``normal_<boot>``, ``friction_<boot>`` (N), ``mesh_front``, ``mesh_rear`` (N),
-    ``stick_<boot>`` (1 while |v_x| < 1 mm/s) and ``speed_m_s`` (body haulage speed).
+    ``channels`` holds every channel of :data:`~shearer_doe.dynamics.layout.CHANNELS` (the 12
+    boot accelerations ``<boot>_<axis>`` and the body's ``body_<axis>`` in m/s², contact,
+    friction and mesh forces in N, sliding velocities, body rotations) and ``stick_<boot>``
+    (1 while the boot slides slower than 1 mm/s). ``standard_errors`` maps every boot
+    acceleration to the batch-means standard error of its RMS (m/s²); ``duration_s`` is the
+    simulated time, ``converged`` whether ``target_rel_se`` was met (None without a target).
     """
 
     fs_hz: float
@@ -108,54 +157,77 @@ class SimResult:
     message: str
     n_rhs_evals: int
     settings: dict
+    standard_errors: dict[str, float] = field(default_factory=dict)
+    duration_s: float = 0.0
+    converged: bool | None = None
+
+    @property
+    def units(self) -> dict[str, str]:
+        """Unit of every channel."""
+        out = dict(CHANNELS)
+        out.update({f"stick_{b}": "-" for b in BOOTS})
+        return out
 
 
-def _channels(acc: NDArray, diag: NDArray, state: NDArray) -> dict[str, NDArray]:
-    vx = state[:, :4]
-    out = {f"{b}_{a}": acc[:, 3 * i + n] for i, b in enumerate(BOOTS) for n, a in enumerate("xyz")}
-    for i, b in enumerate(BOOTS):
-        out[f"normal_{b}"] = diag[:, i]
-        out[f"friction_{b}"] = diag[:, 4 + i]
-        out[f"stick_{b}"] = (np.abs(vx[:, i]) < 1e-3).astype(float)
-    out["mesh_front"], out["mesh_rear"] = diag[:, 8], diag[:, 9]
-    out["speed_m_s"] = vx.mean(axis=1)
-    for k, name in enumerate(ROTATIONS):
-        out[name] = state[:, 4 + k]
-    return out
+class _Decimator:
+    """Streaming zero-phase FIR decimation by ``q`` (scipy.signal.decimate's FIR design).
 
+    Feed rows of raw samples as they come; ``take()`` returns every output sample whose
+    filter window is complete. The first outputs see the first raw row repeated before the
+    start (edge padding), which the discarded start-up absorbs.
+    """
 
-def _solve_ivp(model, s: SimSettings, t_grid: NDArray, y0: NDArray):
-    """A scipy method on the compiled right-hand side; outputs at ``t_grid``."""
-    from shearer_doe.dynamics.fast import rhs_callable
+    def __init__(self, q: int, n_cols: int) -> None:
+        self.q = q
+        self.b = signal.firwin(20 * q + 1, 1.0 / q, window="hamming") if q > 1 else np.ones(1)
+        self.half = (self.b.size - 1) // 2
+        self.buf = np.zeros((0, n_cols))
+        self.start = 0  # raw index of buf[0]
+        self.next = 0  # next output's raw index
+        self.n_raw = 0
 
-    f = rhs_callable(model)
-    diag = f.diag
+    def feed(self, rows: NDArray) -> None:
+        if self.n_raw == 0 and self.half:
+            rows = np.vstack([np.repeat(rows[:1], self.half, axis=0), rows])
+            self.start = -self.half
+        self.buf = np.vstack([self.buf, rows])
+        self.n_raw = self.start + self.buf.shape[0]
 
-    sol = solve_ivp(
-        f,
-        (0.0, s.duration_s),
-        y0,
-        method=s.method,
-        rtol=s.rtol,
-        atol=s.atol,
-        max_step=s.max_step_s,
-        dense_output=True,
-    )
-    if not sol.success:
-        raise SimulationError(
-            f"solver {s.method} failed at t = {sol.t[-1]:.4g} s: {sol.message}", status=sol.status
+    def take(self) -> NDArray:
+        last = self.n_raw - 1 - self.half  # largest raw index with a complete window
+        if last < self.next:
+            return np.zeros((0, self.buf.shape[1]))
+        idx = np.arange(self.next, last + 1, self.q)
+        lo = idx[0] - self.half - self.start
+        seg = self.buf[lo : idx[-1] + self.half + 1 - self.start]
+        out = (
+            np.stack(
+                [
+                    np.convolve(seg[:, c], self.b[::-1], mode="valid")[:: self.q]
+                    for c in range(seg.shape[1])
+                ],
+                axis=1,
+            )
+            if self.q > 1
+            else seg
         )
-    ys = sol.sol(t_grid)
-    acc, dg, vx = (
-        np.empty((t_grid.size, 12)),
-        np.empty((t_grid.size, 10)),
-        np.empty((t_grid.size, 7)),
-    )
-    for k, t in enumerate(t_grid):
-        d = f(t, ys[:, k])
-        acc[k], dg[k] = d[N_Q + 6 : N_Q + 18], diag
-        vx[k] = np.r_[ys[N_Q + 6 : N_Q + 18 : 3, k], ys[3:6, k]]
-    return acc, dg, vx, int(sol.nfev), sol.status, str(sol.message)
+        self.next = int(idx[-1] + self.q)
+        keep = self.next - self.half - self.start
+        self.buf = self.buf[keep:]
+        self.start += keep
+        return out
+
+
+def _boot_errors(acc: dict[str, NDArray], fs_hz: float, batch_s: float) -> dict[str, float]:
+    return {n: batch_means(acc[n], fs_hz, batch_s=batch_s).se for n in BOOT_CHANNELS}
+
+
+def _worst_rel_se(rows: NDArray, fs_hz: float, batch_s: float) -> float:
+    worst = 0.0
+    for n in BOOT_CHANNELS:
+        r = batch_means(rows[:, _COL[n]], fs_hz, batch_s=batch_s)
+        worst = max(worst, r.rel_se if math.isfinite(r.rel_se) else math.inf)
+    return worst
 
 
 def _check_small_angles(t: NDArray, rot: NDArray, limit: float) -> None:
@@ -172,45 +244,171 @@ def _check_small_angles(t: NDArray, rot: NDArray, limit: float) -> None:
         )
 
 
+def _rotations(rows: NDArray) -> NDArray:
+    return rows[:, [_COL[n] for n in ROTATIONS]]
+
+
+class _Stepper:
+    """The fixed-step run in segments: state, time, streamed outputs."""
+
+    def __init__(self, model, y0, s: SimSettings) -> None:
+        self.model, self.s = model, s
+        self.fs_in = s.fs_out_hz * s.oversample
+        self.every = max(math.ceil(1 / self.fs_in / s.dt_s - 1e-9), 1)
+        self.dt = 1 / self.fs_in / self.every  # the step divides the sampling interval
+        self.y, self.steps = np.asarray(y0, dtype=float), 0
+        self.dec = _Decimator(s.oversample, N_RECORD)
+        self.raw_stick: list[NDArray] = []
+        self.out: list[NDArray] = []
+
+    @property
+    def t(self) -> float:
+        return self.steps * self.dt
+
+    def advance(self, until_s: float) -> None:
+        n = round(until_s / self.dt) - self.steps
+        n -= n % (self.every * self.s.oversample)  # whole output samples per segment
+        if n <= 0:
+            return
+        y, rows, done = integrate_rk4(
+            self.model.kernel, self.y, t0_s=self.t, dt_s=self.dt, n_steps=n, every=self.every
+        )
+        ok = rows[: -(-done // self.every)]
+        t_rows = self.t + np.arange(ok.shape[0]) * self.every * self.dt
+        _check_small_angles(t_rows, _rotations(ok), self.s.max_rotation_rad)
+        if done < n:
+            raise SimulationError(
+                f"rk4 diverged at t = {self.t + done * self.dt:.4g} s with dt_s = "
+                f"{self.s.dt_s:g}; try a smaller dt_s.",
+                status=-1,
+            )
+        self.y, self.steps = y, self.steps + n
+        self.dec.feed(rows)
+        self.raw_stick.append(_speeds(rows[:: self.s.oversample]))
+        self.out.append(self.dec.take())
+
+    def outputs(self) -> NDArray:
+        rows = np.concatenate(self.out) if self.out else np.zeros((0, N_RECORD))
+        return rows
+
+    def speeds(self) -> NDArray:
+        return np.concatenate(self.raw_stick)
+
+
+def _fixed_step(model, y0, s: SimSettings) -> tuple[NDArray, NDArray, int, bool | None]:
+    """Rows at fs_out (after discard), sub-sampled raw rows for the stick flags, rhs count."""
+    st = _Stepper(model, y0, s)
+    tail = (st.dec.half + s.oversample) / st.fs_in  # the filter needs this much future
+    st.advance(s.duration_s + tail)
+    converged = None
+    if s.target_rel_se is not None:
+        converged = False
+        while True:
+            out = st.outputs()[round(s.discard_s * s.fs_out_hz) :]
+            worst = _worst_rel_se(out, s.fs_out_hz, s.batch_s)
+            if worst <= s.target_rel_se:
+                converged = True
+                break
+            if st.t >= s.cap_s:
+                break
+            length = st.t - s.discard_s
+            need = length * (worst / s.target_rel_se) ** 2 * 1.1  # SE ∝ 1/√T
+            st.advance(min(s.cap_s, s.discard_s + max(need, length + 2 * s.batch_s)) + tail)
+    n_keep = round((st.t - tail) * s.fs_out_hz)
+    first = round(s.discard_s * s.fs_out_hz)
+    rows = st.outputs()[first:n_keep]
+    stick = st.speeds()[first:n_keep]
+    return rows, stick, 4 * st.steps, converged
+
+
+def _solve_ivp(model, s: SimSettings, y0: NDArray) -> tuple[NDArray, NDArray, int]:
+    """A scipy method on the compiled right-hand side; raw rows at oversample x fs_out."""
+    f = rhs_callable(model.kernel)
+    sol = solve_ivp(
+        f,
+        (0.0, s.duration_s),
+        y0,
+        method=s.method,
+        rtol=s.rtol,
+        atol=s.atol,
+        max_step=s.max_step_s,
+        dense_output=True,
+    )
+    if not sol.success:
+        raise SimulationError(
+            f"solver {s.method} failed at t = {sol.t[-1]:.4g} s: {sol.message}", status=sol.status
+        )
+    t_grid = np.arange(0.0, s.duration_s, 1 / (s.fs_out_hz * s.oversample))
+    ys = sol.sol(t_grid)
+    raw = np.array([record_row(model.kernel, t, ys[:, k]) for k, t in enumerate(t_grid)])
+    _check_small_angles(t_grid, _rotations(raw), s.max_rotation_rad)
+    dec = _Decimator(s.oversample, N_RECORD)
+    dec.feed(raw)
+    rows = dec.take()
+    first = round(s.discard_s * s.fs_out_hz)
+    return rows[first:], _speeds(raw[:: s.oversample])[first:], int(sol.nfev)
+
+
+def _speeds(rows: NDArray) -> NDArray:
+    """Each boot's sliding speed in its plane (x, z), m/s: (n, 4)."""
+    return np.stack(
+        [
+            np.hypot(rows[:, _COL[f"sliding_velocity_{b}"]], rows[:, _COL[f"lateral_velocity_{b}"]])
+            for b in BOOTS
+        ],
+        axis=1,
+    )
+
+
+def _channels(rows: NDArray, speeds: NDArray) -> dict[str, NDArray]:
+    out = {name: rows[:, k].copy() for k, name in enumerate(_NAMES)}
+    for i, b in enumerate(BOOTS):
+        out[f"stick_{b}"] = (speeds[:, i] < STICK_SPEED_M_S).astype(float)
+    return out
+
+
 def simulate(params, settings: SimSettings | None = None, *, seed: int = 0) -> SimResult:
     """Integrate one run and return its sampled outputs (after ``discard_s``).
+
+    Parameters
+    ----------
+    params : mapping
+        Validated model parameters.
+    settings : SimSettings, optional
+    seed : int
+        Seeds the excitation and the rail profile.
 
     Raises
     ------
     SimulationError
-        When the solver fails or the state stops being finite (status and message kept).
+        When the solver fails, the state stops being finite, or the body turns past
+        ``max_rotation_rad`` (status and message kept).
     """
-    from shearer_doe.dynamics.fast import integrate_etd4, integrate_rk4
-
     s = settings or SimSettings()
-    model = build_model(params, duration_s=s.duration_s, seed=seed)
-    fs_in = s.fs_out_hz * s.oversample
+    model = build_model(params, duration_s=s.cap_s + 1.0, seed=seed)
     y0 = static_state(model) if s.preload else initial_state(model)
-    if s.method in ("etd4", "rk4"):
-        integrate = integrate_etd4 if s.method == "etd4" else integrate_rk4
-        t_all, acc, dg, vx, done, planned = integrate(
-            model, y0, dt_s=s.dt_s, duration_s=s.duration_s, sample_dt_s=1 / fs_in
-        )
-        reached = t_all <= done / planned * s.duration_s  # tipping is the likelier cause
-        _check_small_angles(t_all[reached], vx[reached, 4:], s.max_rotation_rad)
-        if done < planned:
-            raise SimulationError(
-                f"{s.method} diverged at t = {done / planned * s.duration_s:.4g} s with dt_s = "
-                f"{s.dt_s:g}; try a smaller dt_s.",
-                status=-1,
-            )
-        keep = t_all >= s.discard_s - 1e-12
-        acc, dg, vx = acc[keep], dg[keep], vx[keep]
-        nfev, status, message = 4 * planned, 0, f"{s.method} reached the end"
+    converged = None
+    if s.method == "rk4":
+        rows, stick, nfev, converged = _fixed_step(model, y0, s)
+        status, message = 0, "rk4 reached the end"
     else:
-        t_grid = np.arange(s.discard_s, s.duration_s, 1 / fs_in)
-        acc, dg, vx, nfev, status, message = _solve_ivp(model, s, t_grid, y0)
-        _check_small_angles(t_grid, vx[:, 4:], s.max_rotation_rad)
-    raw = _channels(acc, dg, vx)
-    out = {}
-    for name, x in raw.items():
-        if name.startswith("stick_"):
-            out[name] = x[:: s.oversample]
-        else:
-            out[name] = signal.decimate(x, s.oversample, ftype="fir", zero_phase=True)
-    return SimResult(s.fs_out_hz, out, status, message, nfev, s.to_dict())
+        rows, stick, nfev = _solve_ivp(model, s, y0)
+        status, message = 0, f"{s.method} reached the end"
+    n = min(rows.shape[0], stick.shape[0])
+    channels = _channels(rows[:n], stick[:n])
+    duration = s.discard_s + n / s.fs_out_hz
+    if converged is False:
+        message += (
+            f"; target_rel_se {s.target_rel_se:g} not met within max_duration_s {s.cap_s:g} s"
+        )
+    return SimResult(
+        s.fs_out_hz,
+        channels,
+        status,
+        message,
+        nfev,
+        s.to_dict(),
+        _boot_errors(channels, s.fs_out_hz, s.batch_s),
+        duration,
+        converged,
+    )

@@ -83,6 +83,17 @@ def _cell(v) -> str:
     return v if isinstance(v, str) else f"{v:.6g}"
 
 
+# What the lab's 1:10 prototype is, besides the similarity image of the full-scale set:
+# it does not cut coal, so its drum positions carry the lab's exciter (model.md §8), and it runs
+# on a test track laid on a level floor, whose pan joints are far straighter than a mine
+# conveyor's on an uneven floor [E] (0.1° / 0.05° rms against 0.5° / 0.2°)
+PROTOTYPE_OVERRIDES = {
+    "excitation.source": "exciter",
+    "excitation.joint_angle_vertical_deg": 0.1,
+    "excitation.joint_angle_lateral_deg": 0.05,
+}
+
+
 def model_files(
     directory: str | Path, *, length_ratio: float = 10.0, law: str = "cauchy"
 ) -> dict[str, str]:
@@ -90,10 +101,16 @@ def model_files(
     from shearer_doe.dynamics.similarity import scale_parameters
 
     full = load_parameters({})
+    from shearer_doe.dynamics.params import with_overrides
+
     model, report = scale_parameters(full, length_ratio=length_ratio, law=law)
+    model = with_overrides(model, PROTOTYPE_OVERRIDES)
     notes = [
         f"{report['law']} similarity, C_l = {length_ratio:g}; violated Π-groups: "
-        f"{', '.join(report['violated']) or 'none'}"
+        f"{', '.join(report['violated']) or 'none'}",
+        "excitation.source = exciter: the prototype cannot cut coal; an exciter at each drum "
+        "position loads it (model.md §8)",
+        "joint angles 0.1 / 0.05 deg: the prototype's test track lies on a level floor [E]",
     ]
     if not Path(directory).is_dir():
         raise ConfigError(f"{directory}: no such folder.")

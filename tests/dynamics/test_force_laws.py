@@ -5,6 +5,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from shearer_doe.dynamics import load_parameters, with_overrides
@@ -17,8 +19,42 @@ from shearer_doe.dynamics.contact import (
     three_body_mu,
 )
 from shearer_doe.dynamics.friction import FRICTION_LAWS, LuGre, friction_law
+from shearer_doe.dynamics.laws import LAW_CODES, friction_2d
 
 PARAMS = load_parameters({})
+
+
+def test_registry_and_compiled_law_codes_agree():
+    assert list(FRICTION_LAWS) == list(LAW_CODES)
+    for name in FRICTION_LAWS:
+        law = friction_law(with_overrides(PARAMS, {"friction.law": name}))
+        assert law.params.law == LAW_CODES[name]
+        assert isinstance(law, FRICTION_LAWS[name])
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    name=st.sampled_from(sorted(FRICTION_LAWS)),
+    speed=st.floats(0.02, 0.5),
+    angle=st.floats(-math.pi, math.pi),
+    normal=st.floats(1.0, 1e5),
+)
+def test_friction_opposes_the_2d_sliding_velocity(name, speed, angle, normal):
+    """In steady sliding (LuGre: its bristle state at rest, ż = 0) the friction of a surface
+    is antiparallel to the sliding velocity in its plane, |F| = μ(|v|) N (model.md §8)."""
+    law = friction_law(with_overrides(PARAMS, {"friction.law": name}))
+    p = law.params
+    vx, vy = speed * math.cos(angle), speed * math.sin(angle)
+    mu = float(law.g(speed))
+    zx = zy = 0.0
+    if name == "lugre":  # steady state: z = g v / (σ0 |v|)
+        zx, zy = mu * vx / (p.sigma0_per_m * speed), mu * vy / (p.sigma0_per_m * speed)
+    fx, fy, zdx, zdy = friction_2d(p, vx, vy, normal, zx, zy)
+    assert abs(zdx) < 1e-12 and abs(zdy) < 1e-12
+    tanh = 1.0 if name == "lugre" else math.tanh(speed / p.regularisation_velocity_m_s)
+    assert math.hypot(fx, fy) == pytest.approx(mu * normal * tanh, rel=1e-9)
+    assert fx * vy - fy * vx == pytest.approx(0.0, abs=1e-9 * normal)  # parallel
+    assert fx * vx + fy * vy < 0  # and opposed
 
 
 @pytest.mark.parametrize("name", sorted(FRICTION_LAWS))
@@ -136,9 +172,17 @@ def test_hertz_line_contact_and_modulus():
 
 
 def test_backlash_dead_zone():
+    """The model's C¹ dead zone against the exact one: equal away from the corners, off by at
+    most the softplus corner s ln 2 (s = b/20) at δ = ±b."""
+    b = 0.003
     np.testing.assert_allclose(
-        backlash([-0.005, -0.002, 0.0, 0.002, 0.005], 0.003), [-0.002, 0.0, 0.0, 0.0, 0.002]
+        backlash([-0.005, -0.002, 0.0, 0.002, 0.005], b),
+        [-0.002, 0.0, 0.0, 0.0, 0.002],
+        atol=b / 20 * math.exp(-(0.001 / (b / 20))) * 1.01,  # softplus tail 1/3 b away
     )
+    d = np.linspace(-3 * b, 3 * b, 2401)  # holds ±b
+    exact = np.where(d > b, d - b, np.where(d < -b, d + b, 0.0))
+    assert np.max(np.abs(backlash(d, b) - exact)) == pytest.approx(b / 20 * math.log(2), rel=1e-3)
 
 
 def test_mesh_stiffness_is_periodic_in_the_pin_pitch_with_mean_eps_k1():

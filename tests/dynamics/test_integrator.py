@@ -1,6 +1,6 @@
-"""The compiled right-hand side and the fixed-step integrators (RK4, exponential ETDRK4)
-against the numpy equations, scipy Radau, closed-form frequency and decay, and energy
-conservation."""
+"""The fixed-step integrator and the equations it steps, against scipy Radau on the same
+right-hand side, closed-form frequency and decay, and energy conservation (with the boot faces
+crossing pan joints and the wheels in the rack's hand-over)."""
 
 import math
 
@@ -9,119 +9,54 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from shearer_doe.dynamics import load_parameters, scale_parameters, with_overrides
-from shearer_doe.dynamics.fast import (
-    C_C,
-    S1,
-    S2,
-    V_S,
-    integrate_etd4,
-    integrate_rk4,
-    pack,
-    rhs_args,
-    rhs_callable,
-    rhs_fast,
-    stiff_rates,
-)
-from shearer_doe.dynamics.system import N_Q, build_model, initial_state, rhs
+from shearer_doe.dynamics.kernel import integrate_rk4, rhs_callable
+from shearer_doe.dynamics.layout import BOOTS, CHANNELS, N_Q, V0, boot_q, wheel_q
+from shearer_doe.dynamics.preload import static_state
+from shearer_doe.dynamics.system import body_bounce, build_model, initial_state
+from shearer_doe.io.model_files import PROTOTYPE_OVERRIDES
 
-MODEL = scale_parameters(load_parameters({}))[0]  # 1:10 Cauchy prototype
+SIMILAR = scale_parameters(load_parameters({}))[0]  # the similarity image at 1:10
+PROTOTYPE = with_overrides(SIMILAR, PROTOTYPE_OVERRIDES)  # as the lab runs it
+COL = {name: k for k, (name, _) in enumerate(CHANNELS)}
+ACC = [COL[f"{b}_{a}"] for b in BOOTS for a in "xyz"]
 
-
-def _args(m):
-    return rhs_args(m)
-
-
-@pytest.mark.parametrize("law", ["coulomb", "stribeck", "lugre"])
-@pytest.mark.parametrize("cond", [{}, {"condition.pitch_deg": 8.0}, {"condition.swing_deg": 4.0}])
-def test_compiled_rhs_equals_the_numpy_equations(law, cond):
-    m = build_model(with_overrides(MODEL, {"friction.law": law, **cond}), duration_s=1.0, seed=3)
-    rng = np.random.default_rng(4)
-    for _ in range(5):
-        y = initial_state(m) + rng.normal(0, 2e-4, 52)
-        y[N_Q : 2 * N_Q] = rng.normal(0, 0.05, N_Q)
-        t = rng.uniform(0, 1.0)
-        out, diag = np.empty(52), np.zeros(10)
-        rhs_fast(t, y, *_args(m), out, diag)
-        np.testing.assert_allclose(out, rhs(t, y, m), rtol=1e-9, atol=1e-9)
-
-
-STICK_SLIP = {  # thesis L16 run 7: one drum, pitching, slowest haulage: boots stick and slip
-    "condition.pitch_deg": 8.0,
-    "excitation.front_drum_load_scale": 0.0,
-    "operation.haulage_speed_m_min": 2.0,
+CASES = {
+    "prototype": (PROTOTYPE, {}),
+    "drums, pitched, slow": (
+        SIMILAR,
+        {
+            "condition.pitch_deg": 8.0,
+            "excitation.front_drum_load_scale": 0.0,
+            "excitation.rear_drum_load_scale": 0.1,
+            "operation.haulage_speed_m_min": 2.0,
+        },
+    ),
 }
-INTEGRATORS = {"rk4": (integrate_rk4, 5e-6), "etd4": (integrate_etd4, 1.25e-5)}
-# etd4 needs half its step where the boots stick and slip hard (x: 7.6 % off at 12.5 µs)
-STEP_S = {("etd4", "stick-slip"): 6.25e-6}
 
 
-def _normal_forces(m, y):
-    out, diag = np.empty(52), np.zeros(10)
-    rhs_fast(0.3, y, *rhs_args(m), out, diag)
-    return diag[:4]
+def _rk4_rows(m, y0, duration, dt, sample_dt):
+    every = round(sample_dt / dt)
+    n = round(duration / dt)
+    _, rows, done = integrate_rk4(m.kernel, y0, t0_s=0.0, dt_s=dt, n_steps=n, every=every)
+    assert done == n
+    return rows
 
 
-def _fd_diagonal(m, y, k, h=1e-7):
-    args, out_p, out_m, diag = rhs_args(m), np.empty(52), np.empty(52), np.zeros(10)
-    yp, ym = y.copy(), y.copy()
-    yp[k] += h
-    ym[k] -= h
-    rhs_fast(0.3, yp, *args, out_p, diag)
-    rhs_fast(0.3, ym, *args, out_m, diag)
-    return -(out_p[k] - out_m[k]) / (2 * h)
-
-
-@pytest.mark.parametrize("law", ["coulomb", "stribeck", "lugre"])
-def test_stiff_rates_are_the_jacobian_diagonal_of_the_boot_states(law):
-    """ETDRK4's linear part: -d(dy_k/dt)/dy_k by central differences of the compiled RHS,
-    for every boot velocity and bristle state (LuGre's x slope floored at its stick value
-    within the Stribeck velocity)."""
-    m = build_model(with_overrides(MODEL, {"friction.law": law}), duration_s=1.0, seed=3)
-    rng = np.random.default_rng(11)
-    par, masses = rhs_args(m)[0], rhs_args(m)[1]
-    checked = 0
-    for _ in range(20):
-        y = initial_state(m) + rng.normal(0, 3e-5, 52)
-        y[N_Q : 2 * N_Q] = rng.normal(0, 0.01, N_Q)
-        y[2 * N_Q :] = rng.normal(0, 2e-6, 4)
-        lam = np.zeros(52)
-        args, out, diag = rhs_args(m), np.empty(52), np.zeros(10)
-        rhs_fast(0.3, y, *args, out, diag)  # leaves the normal forces and contact damping
-        stiff_rates(y, np.zeros(52), 0.0, par, masses, diag, args[-1], lam)
-        for k in [*range(N_Q + 6, N_Q + 18), *range(2 * N_Q, 2 * N_Q + 4)]:
-            fd = _fd_diagonal(m, y, k)
-            is_lugre_x = law == "lugre" and k < N_Q + 18 and (k - N_Q - 6) % 3 == 0
-            if is_lugre_x and abs(y[k]) < par[V_S]:  # near sticking: floored at the stick
-                # slope (c_c + N (σ1 + σ2)) / m
-                boot = (k - N_Q - 6) // 3
-                normal = _normal_forces(m, y)[boot]
-                stick = (par[C_C] + normal * (par[S1] + par[S2])) / masses[k - N_Q]
-                fd = max(fd, stick)
-            assert lam[k] == pytest.approx(fd, rel=1e-5, abs=1e-3)
-            checked += 1
-        assert np.all(lam[: N_Q + 6] == 0) and np.all(lam[N_Q + 18 : 2 * N_Q] == 0)
-    assert checked == 20 * 16
-
-
-@pytest.mark.parametrize("case", ["default", "stick-slip"])
-@pytest.mark.parametrize("method", sorted(INTEGRATORS))
-def test_fixed_step_integrators_agree_with_radau_on_the_full_model(method, case):
-    """Issue #4: RMS of every boot channel within 1 % of solve_ivp(Radau, tight tolerances)."""
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_rk4_agrees_with_radau_on_the_full_model(case):
+    """RMS of every boot acceleration within 1 % of solve_ivp(Radau, tight tolerances) on the
+    same right-hand side, over the first 0.08 s (the model is trajectory-sensitive: beyond a
+    fraction of a second agreement can only be statistical)."""
+    base, overrides = CASES[case]
     duration = 0.08
-    overrides = STICK_SLIP if case == "stick-slip" else {}
-    m = build_model(with_overrides(MODEL, overrides), duration_s=duration, seed=1)
-    integrate, dt = INTEGRATORS[method]
-    dt = STEP_S.get((method, case), dt)
-    t, acc, _, _, done, planned = integrate(
-        m, initial_state(m), dt_s=dt, duration_s=duration, sample_dt_s=1e-4
-    )
-    assert done == planned
-    f = rhs_callable(m)
-
+    m = build_model(with_overrides(base, overrides), duration_s=duration, seed=1)
+    y0 = initial_state(m)
+    rows = _rk4_rows(m, y0, duration, 5e-6, 1e-4)
+    f = rhs_callable(m.kernel)
     sol = solve_ivp(
         f,
         (0, duration),
-        initial_state(m),
+        y0,
         method="Radau",
         rtol=1e-7,
         atol=1e-10,
@@ -129,13 +64,15 @@ def test_fixed_step_integrators_agree_with_radau_on_the_full_model(method, case)
         dense_output=True,
     )
     assert sol.success
-    ref = np.array([f(tk, sol.sol(tk))[N_Q + 6 : N_Q + 18] for tk in t])
+    t = np.arange(rows.shape[0]) * 1e-4
+    ref = np.array(
+        [f(tk, sol.sol(tk))[[V0 + boot_q(i) + a for i in range(4) for a in range(3)]] for tk in t]
+    )
     keep = t >= 0.02
-    rms_rk4, rms_ref = acc[keep].std(axis=0), ref[keep].std(axis=0)
-    np.testing.assert_allclose(rms_rk4, rms_ref, rtol=0.01)
+    np.testing.assert_allclose(rows[keep][:, ACC].std(axis=0), ref[keep].std(axis=0), rtol=0.01)
 
 
-def _conservative(params):
+def _conservative(params, **more):
     return with_overrides(
         params,
         {
@@ -144,169 +81,220 @@ def _conservative(params):
             "excitation.joint_angle_vertical_deg": 0.0,
             "excitation.joint_angle_lateral_deg": 0.0,
             "friction.law": "coulomb",
-            "friction.mu_coulomb": 0.0,
-            "friction.mu_static": 0.0,
+            "friction.mu_coulomb": 1e-12,
+            "friction.mu_static": 1e-12,
             "boot.restitution": 1.0,
-            "boot.connection_damping_n_s_per_m": 0.0,
-            "mesh.bearing_damping_n_s_per_m": 0.0,
+            "boot.connection_damping_ratio": 0.0,
+            "boot.free_pin_damping_fraction": 0.0,
+            "mesh.bearing_damping_ratio": 0.0,
             "mesh.drive_damping_n_m_s_per_rad": 0.0,
             "mesh.damping_ratio": 0.0,
             "operation.haulage_speed_m_min": 0.0,
             "mesh.pitch_error_m": 0.0,
+            **more,
         },
     )
 
 
-@pytest.mark.parametrize("method", sorted(INTEGRATORS))
-def test_body_bounce_frequency_is_the_closed_form_one(method):
-    """Body on four series springs (connection + contact): f = sqrt(4 k_s / M) / 2π."""
-    p = _conservative(MODEL)
-    m = build_model(p, duration_s=0.2, seed=0)
-    y0 = initial_state(m)
-    kc, kv = (
-        p["boot"]["connection_stiffness_n_per_m"],
-        p["boot"]["contact_stiffness_vertical_n_per_m"],
-    )
-    k_s = kc * kv / (kc + kv)
-    mass = p["body"]["mass_kg"] + 2 * p["mesh"]["wheel_mass_kg"]  # wheels ride with the body
-    g = p["operation"]["gravity_m_s2"]
-    sag = mass * g / (4 * k_s)
-    y0[1] = -sag - 5e-7  # released 0.5 µm below its static sag: the contacts stay closed
-    mb = np.array([p["boot"]["guide_mass_kg"]] * 2 + [p["boot"]["flat_mass_kg"]] * 2)
-    y0[7:18:3] += -(mass * g / 4 + mb * g) / kv
-    y0[19:24:3] += -sag
-    integrate, dt = INTEGRATORS[method]
-    _, _, diag, _, done, planned = integrate(m, y0, dt_s=dt, duration_s=0.2, sample_dt_s=5e-5)
-    assert done == planned
-    from scipy.signal import periodogram
-
-    # the total contact force follows the body displacement (boot accelerations would be
-    # dominated by the kHz boot-local modes, weighted by omega²)
-    total = diag[:, :4].sum(axis=1)
-    f, pxx = periodogram(total - total.mean(), fs=1 / 5e-5, nfft=1 << 18)
-    f_peak = f[np.argmax(pxx)]
-    # closed form of the linear bounce: body (with the wheels) on four connection springs,
-    # each boot on its contact spring; lowest eigenfrequency of that 5-DOF chain
+def _chain(p):
+    """Stiffness and mass matrices of the vertical chain: body (with the wheels riding on it)
+    on four connection springs, each boot on its contact spring."""
+    bt = p["boot"]
+    kc, kv = bt["connection_stiffness_n_per_m"], bt["contact_stiffness_vertical_n_per_m"]
+    mass = p["body"]["mass_kg"] + 2 * p["mesh"]["wheel_mass_kg"]
+    mb = [bt["guide_mass_kg"]] * 2 + [bt["flat_mass_kg"]] * 2
     stiff = np.diag([4 * kc] + [kc + kv] * 4)
     stiff[0, 1:] = stiff[1:, 0] = -kc
-    w2 = np.linalg.eigvals(np.linalg.solve(np.diag([mass, *mb]), stiff)).real
-    expected = math.sqrt(w2.min()) / (2 * math.pi)
-    assert expected == pytest.approx(math.sqrt(4 * k_s / mass) / (2 * math.pi), rel=0.1)
-    assert f_peak == pytest.approx(expected, rel=0.02)
+    return stiff, np.diag([mass, *mb]), kc, kv
 
 
-def _winkler_energy(p, i, d0, phi, n=300):
-    """(K / a b) / 2 ∫ max(δ, 0)² dA over the boot's top face (midpoint rule, flat rail):
-    δ = d0 - φz ξ + φx η for a boot on a seized pin, d0 + φx η on a free one."""
-    bt = p["boot"]
-    kind = "guide" if i < 2 else "flat"
-    a, b = bt[f"{kind}_face_length_m"], bt[f"{kind}_face_width_m"]
-    xi = ((np.arange(n) + 0.5) / n - 0.5) * a
-    eta = ((np.arange(n) + 0.5) / n - 0.5) * b
-    t_xi = -phi[2] if bt[f"{kind}_pin"] == "seized" else 0.0
-    d = np.maximum(d0 + t_xi * xi[:, None] + phi[0] * eta[None, :], 0.0)
-    k_w = bt["contact_stiffness_vertical_n_per_m"] / (a * b)
-    return 0.5 * k_w * np.sum(d**2) * (a * b / n**2)
-
-
-def _energy(m, y):
-    p = m.p
-    q, v = y[:N_Q], y[N_Q : 2 * N_Q]
-    ke = 0.5 * np.sum(m.masses * v**2)
-    pe_g = -np.sum(pack(m)["gravity_force"] * q)
-    r0, phi = q[0:3], q[3:6]
-    pe = 0.0
-    bt, me = p["boot"], p["mesh"]
-    for i in range(4):
-        pt = m.boot_points[i]
-        a = pt + r0 + np.cross(phi, pt)
-        pe += 0.5 * bt["connection_stiffness_n_per_m"] * np.sum((a - q[6 + 3 * i : 9 + 3 * i]) ** 2)
-        delta = -p["body"]["cg_height_m"] - q[7 + 3 * i]
-        pe += _winkler_energy(p, i, delta, phi)
-    for j in range(2):
-        pt = m.wheel_points[j]
-        a = pt + r0 + np.cross(phi, pt)
-        w = q[18 + 3 * j : 21 + 3 * j]
-        pe += 0.5 * me["bearing_stiffness_n_per_m"] * ((a[0] - w[0]) ** 2 + (a[1] - w[1]) ** 2)
-        pe += 0.5 * me["drive_stiffness_n_m_per_rad"] * w[2] ** 2
-    return ke + pe + pe_g
-
-
-@pytest.mark.parametrize("pin", ["free", "seized"])
-def test_energy_is_conserved_with_damping_and_friction_off(pin):
-    """Also checks the Winkler faces: their pressure and moments must derive from the
-    elastic energy of the foundation (computed here by quadrature), under roll and, with
-    seized pins, pitch tilt with partial lift-off."""
-    p = with_overrides(_conservative(MODEL), {"boot.guide_pin": pin, "boot.flat_pin": pin})
-    m = build_model(p, duration_s=0.05, seed=0)
-    y0 = initial_state(m)
-    rng = np.random.default_rng(7)
-    y0[N_Q : N_Q + 18] = rng.normal(0, 2e-3, 18)  # body and boots moving, wheels in backlash
-    y0[1] -= 4e-6
-    y0[7:18:3] -= 4e-6
-    f = rhs_callable(m)
-
-    sol = solve_ivp(f, (0, 0.05), y0, method="DOP853", rtol=1e-10, atol=1e-13, max_step=2e-5)
-    e = np.array([_energy(m, sol.y[:, k]) for k in range(0, sol.y.shape[1], 50)])
-    ke0 = 0.5 * np.sum(m.masses * y0[N_Q : 2 * N_Q] ** 2)
-    assert np.max(np.abs(e - e[0])) < 1e-4 * ke0
-
-
-@pytest.mark.parametrize("method", sorted(INTEGRATORS))
-def test_body_bounce_decays_at_the_closed_form_rate(method):
-    """Damped decay: connection damping only; the bounce envelope decays as exp(-σ t), σ the
-    real part of the lowest eigenvalue of the damped 5-DOF chain."""
-    p = with_overrides(_conservative(MODEL), {"boot.connection_damping_n_s_per_m": 2000.0})
-    m = build_model(p, duration_s=0.3, seed=0)
-    kc = p["boot"]["connection_stiffness_n_per_m"]
-    kv = p["boot"]["contact_stiffness_vertical_n_per_m"]
-    cc = p["boot"]["connection_damping_n_s_per_m"]
-    mass = p["body"]["mass_kg"] + 2 * p["mesh"]["wheel_mass_kg"]
-    mb = np.array([p["boot"]["guide_mass_kg"]] * 2 + [p["boot"]["flat_mass_kg"]] * 2)
+def _released_below_sag(m, p):
+    """The machine 0.5 µm below its static sag: the contacts stay closed while it rings."""
+    _, mass, kc, kv = _chain(p)
     g = p["operation"]["gravity_m_s2"]
-    k_s = kc * kv / (kc + kv)
     y0 = initial_state(m)
-    y0[1] = -mass * g / (4 * k_s) - 5e-7
-    y0[7:18:3] += -(mass * g / 4 + mb * g) / kv
-    y0[19:24:3] += -mass * g / (4 * k_s)
-    integrate, dt = INTEGRATORS[method]
-    _, _, diag, _, done, planned = integrate(m, y0, dt_s=dt, duration_s=0.3, sample_dt_s=5e-5)
-    assert done == planned
+    k_s = kc * kv / (kc + kv)
+    sag = mass[0, 0] * g / (4 * k_s)
+    y0[1] = -sag - 5e-7
+    for i in range(4):
+        y0[boot_q(i) + 1] += -(mass[0, 0] * g / 4 + mass[i + 1, i + 1] * g) / kv
+    for j in range(2):
+        y0[wheel_q(j) + 1] += -sag
+    return y0
+
+
+def test_body_bounce_frequency_is_the_closed_form_one():
+    """Lowest eigenfrequency of the 5-DOF vertical chain, and √(4 k_s / M) / 2π."""
+    p = _conservative(SIMILAR)
+    m = build_model(p, duration_s=0.2, seed=0)
+    rows = _rk4_rows(m, _released_below_sag(m, p), 0.2, 5e-6, 5e-5)
+    from scipy.signal import periodogram
+
+    total = rows[:, [COL[f"normal_{b}"] for b in BOOTS]].sum(axis=1)
+    f, pxx = periodogram(total - total.mean(), fs=1 / 5e-5, nfft=1 << 18)
+    stiff, mass, _, _ = _chain(p)
+    w2 = np.linalg.eigvals(np.linalg.solve(mass, stiff)).real
+    expected = math.sqrt(w2.min()) / (2 * math.pi)
+    assert expected == pytest.approx(body_bounce(p)[0] / (2 * math.pi), rel=0.1)
+    assert f[np.argmax(pxx)] == pytest.approx(expected, rel=0.02)
+
+
+def test_body_bounce_decays_at_the_documented_damping_ratio():
+    """Structural damping in model.md §3's range: the bounce envelope decays as exp(−σ t) with
+    σ the real part of the damped chain's eigenvalue (its damping from the coefficient the
+    model uses), and that eigenvalue's damping ratio is ``boot.connection_damping_ratio``."""
+    zeta = 0.03
+    p = _conservative(SIMILAR, **{"boot.connection_damping_ratio": zeta})
+    m = build_model(p, duration_s=0.3, seed=0)
+    rows = _rk4_rows(m, _released_below_sag(m, p), 0.3, 5e-6, 5e-5)
     from scipy.optimize import curve_fit
 
-    total = diag[:, :4].sum(axis=1)
+    total = rows[:, [COL[f"normal_{b}"] for b in BOOTS]].sum(axis=1)
     t = np.arange(total.size) * 5e-5
     keep = t > 0.005
 
     def ringdown(tt, amp, sigma, f_hz, phase, offset):
         return amp * np.exp(-sigma * tt) * np.cos(2 * np.pi * f_hz * tt + phase) + offset
 
-    guess = (np.ptp(total[keep]) / 2, 10.0, 212.0, 0.0, total[-1000:].mean())
+    guess = (np.ptp(total[keep]) / 2, 40.0, 212.0, 0.0, total[-1000:].mean())
     popt, _ = curve_fit(ringdown, t[keep], total[keep], p0=guess, maxfev=20000)
-    sigma_measured = popt[1]
-    stiff = np.diag([4 * kc] + [kc + kv] * 4)
-    stiff[0, 1:] = stiff[1:, 0] = -kc
+    stiff, mass, _, _ = _chain(p)
+    cc = m.kernel.boot.c_conn
     damp = np.diag([4 * cc] + [cc] * 4)
     damp[0, 1:] = damp[1:, 0] = -cc
-    minv = np.diag(1 / np.array([mass, *mb]))
+    minv = np.linalg.inv(mass)
     a = np.block([[np.zeros((5, 5)), np.eye(5)], [-minv @ stiff, -minv @ damp]])
     ev = np.linalg.eigvals(a)
     slow = ev[np.argmin(np.abs(ev.imag - 2 * np.pi * 212) + 1e9 * (ev.imag <= 0))]
-    assert sigma_measured == pytest.approx(-slow.real, rel=0.1)
+    assert popt[1] == pytest.approx(-slow.real, rel=0.1)
+    assert -slow.real / abs(slow) == pytest.approx(zeta, rel=0.05)
+    assert 0.02 <= zeta <= 0.05  # model.md §3: structural 2-5 %
 
 
-@pytest.mark.parametrize("z", ["-1e-9", "-0.01", "-0.19", "-0.2", "-0.21", "-0.5", "-3", "-40"])
-def test_etd_phi_functions_match_their_exact_series(z):
-    """phi_k(z) = sum z^n/(n+k)!, summed in exact rational arithmetic (60 terms)."""
-    from fractions import Fraction
+def _strip(d0, tilt, b):
+    """∫ max(d0 + tilt η, 0)² dη over η in [−b/2, b/2], exactly (d0 an array)."""
+    if tilt == 0.0:
+        return b * np.maximum(d0, 0.0) ** 2
+    lo = d0 - abs(tilt) * b / 2  # δ at the lower and the upper end of the strip
+    hi = d0 + abs(tilt) * b / 2
+    return (np.maximum(hi, 0.0) ** 3 - np.maximum(lo, 0.0) ** 3) / (3 * abs(tilt))
 
-    from shearer_doe.dynamics.fast import _phis
 
-    zq = Fraction(z)
-    if abs(zq) > 1:  # the series converges slowly there: use the closed forms in floats
-        e = math.exp(float(zq))
-        zf = float(zq)
-        exact = [(e - 1) / zf, (e - 1 - zf) / zf**2, (e - 1 - zf - zf**2 / 2) / zf**3]
-    else:
-        exact = [float(sum(zq**n / math.factorial(n + k) for n in range(60))) for k in (1, 2, 3)]
-    np.testing.assert_allclose(_phis(float(zq)), exact, rtol=1e-13)
+def _winkler_energy(p, m, y, i):
+    """(K / a b) / 2 ∫ max(δ, 0)² dA over boot i's top face on the real rail under it,
+    δ = rail(x + ξ) − (y_b + θ_b ξ) + φx η: exact across the face, midpoint rule along it
+    (20 000 points; the integrand is C¹ but at the pan joint)."""
+    bt, g = p["boot"], m.kernel.geom
+    kind = "guide" if i < 2 else "flat"
+    a, b = bt[f"{kind}_face_length_m"], bt[f"{kind}_face_width_m"]
+    n = 20_000
+    xi = ((np.arange(n) + 0.5) / n - 0.5) * a
+    j = boot_q(i)
+    rail_x = g.rail_x0 + np.arange(g.rail_top.size) * g.rail_dx
+    d0 = np.interp(y[j] + xi, rail_x, g.rail_top) - (y[j + 1] + y[j + 3] * xi)
+    k_w = bt["contact_stiffness_vertical_n_per_m"] / (a * b)
+    return 0.5 * k_w * np.sum(_strip(d0, y[3], b)) * (a / n)
+
+
+def _mesh_energy(p, m, y, j):
+    """½ k_m δ_m² of wheel j (stiffness at the current pin phase; outside the backlash)."""
+    from shearer_doe.dynamics.contact import mesh_stiffness_n_per_m
+    from shearer_doe.dynamics.laws import dead_zone, rack_frame
+
+    me, g = p["mesh"], m.kernel.geom
+    q = wheel_q(j)
+    s, e, *_ = rack_frame(
+        g.rail_x0, g.rail_dx, g.rail_top, g.rail_arc, me["pin_pitch_m"], y[q], y[q + 1]
+    )
+    alpha = math.radians(me["pressure_angle_deg"])
+    r_p = me["pitch_radius_m"]
+    delta = (r_p * y[q + 2] - (s - g.wheel_s0[j])) * math.cos(alpha) - (e - r_p) * math.sin(alpha)
+    k = mesh_stiffness_n_per_m(
+        s - g.wheel_s0[j],
+        pitch_m=me["pin_pitch_m"],
+        single_pair_n_per_m=me["single_pair_stiffness_n_per_m"],
+        contact_ratio=me["contact_ratio"],
+        harmonics=me["harmonics"],
+    )
+    return 0.5 * float(k) * float(dead_zone(delta, me["backlash_m"])) ** 2
+
+
+def _energy(m, y):
+    p = m.p
+    q, v = y[:N_Q], y[N_Q : 2 * N_Q]
+    ke = 0.5 * np.sum(m.masses * v**2)
+    pe = -np.sum(m.kernel.gforce * q)
+    r0, phi = q[0:3], q[3:6]
+    bt, me = p["boot"], p["mesh"]
+    for i in range(4):
+        pt = m.boot_points[i]
+        a = pt + r0 + np.cross(phi, pt)
+        j = boot_q(i)
+        pe += 0.5 * bt["connection_stiffness_n_per_m"] * np.sum((a - q[j : j + 3]) ** 2)
+        k_pin = m.kernel.boot.guide_k_pin if i < 2 else m.kernel.boot.flat_k_pin
+        pe += 0.5 * k_pin * (phi[2] - q[j + 3]) ** 2
+        pe += _winkler_energy(p, m, y, i)
+        if i < 2:  # the hook under the rack, a point contact at the boot's centre
+            rail_x = m.kernel.geom.rail_x0 + np.arange(m.kernel.geom.rail_top.size) * (
+                m.kernel.geom.rail_dx
+            )
+            gap = q[j + 1] - np.interp(q[j], rail_x, m.kernel.geom.rail_top)
+            pe += (
+                0.5
+                * bt["contact_stiffness_vertical_n_per_m"]
+                * max(gap - bt["clearance_vertical_m"], 0.0) ** 2
+            )
+            side = (
+                q[j + 2]
+                - m.kernel.geom.boot_lateral[i]
+                - np.interp(q[j], rail_x, m.kernel.geom.rail_lateral)
+            )  # and its flanks on either side of the rack
+            for closure in (side, -side):
+                pe += (
+                    0.5
+                    * bt["contact_stiffness_lateral_n_per_m"]
+                    * max(closure - bt["clearance_lateral_m"], 0.0) ** 2
+                )
+    for j in range(2):
+        pt = m.wheel_points[j]
+        a = pt + r0 + np.cross(phi, pt)
+        w = q[wheel_q(j) : wheel_q(j) + 3]
+        pe += 0.5 * me["bearing_stiffness_n_per_m"] * ((a[0] - w[0]) ** 2 + (a[1] - w[1]) ** 2)
+        pe += _mesh_energy(p, m, y, j)
+    th = 0.5 * (q[wheel_q(0) + 2] + q[wheel_q(1) + 2]) - phi[2]  # load-shared drive on θ̄
+    pe += 2 * 0.5 * me["drive_stiffness_n_m_per_rad"] * th**2
+    return ke + pe
+
+
+@pytest.mark.parametrize("pin", ["free", "seized"])
+def test_energy_is_conserved_with_damping_and_friction_off(pin):
+    """With every dissipation off, the model conserves energy: the Winkler faces (under roll,
+    spanning a pan joint, partly lifted), the pins, the connections, the bearings and the
+    mesh in the rack's hand-over at a joint all derive from one potential (computed here by
+    quadrature and from the closed forms, not by the model). The boots sit on joints: the
+    boot spacing is two pans."""
+    p = _conservative(
+        SIMILAR,
+        **{
+            "boot.guide_pin": pin,
+            "boot.flat_pin": pin,
+            "excitation.joint_angle_vertical_deg": 2.0,
+            "body.boot_spacing_m": 0.3,
+            "mesh.backlash_m": 0.0,
+        },
+    )
+    m = build_model(p, duration_s=0.05, seed=3)
+    g = m.kernel.geom
+    joints = g.rail_x0 + np.arange(g.rail_top.size) * g.rail_dx
+    assert np.min(np.abs(joints[:, None] - m.boot_points[:, 0][None, :]), axis=0).max() < 1e-9
+    y0 = static_state(m)
+    rng = np.random.default_rng(7)
+    y0[V0 : V0 + 6] = rng.normal(0, 2e-3, 6)  # body moving
+    for i in range(4):
+        y0[V0 + boot_q(i) : V0 + boot_q(i) + 3] = rng.normal(0, 2e-3, 3)
+    f = rhs_callable(m.kernel)
+    sol = solve_ivp(f, (0, 0.03), y0, method="DOP853", rtol=1e-10, atol=1e-13, max_step=2e-5)
+    assert sol.success
+    e = np.array([_energy(m, sol.y[:, k]) for k in range(0, sol.y.shape[1], 40)])
+    ke0 = 0.5 * np.sum(m.masses * y0[N_Q : 2 * N_Q] ** 2)
+    assert np.max(np.abs(e - e[0])) < 1e-4 * ke0

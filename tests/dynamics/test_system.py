@@ -1,4 +1,6 @@
-"""The assembled right-hand side: closed-form checks at hand-made states (no long runs yet)."""
+"""The assembled model at hand-made states and in short runs, against closed forms and
+physical laws: free fall, contact with clearance, gravity tilt, friction of a sliding block,
+outputs, the tip guard and the divergence guard."""
 
 import math
 
@@ -6,24 +8,24 @@ import numpy as np
 import pytest
 
 from shearer_doe.dynamics import load_parameters, scale_parameters, with_overrides
+from shearer_doe.dynamics.kernel import integrate_rk4
+from shearer_doe.dynamics.layout import BOOTS, CHANNELS, N_Q, V0, boot_q
+from shearer_doe.dynamics.preload import static_state
 from shearer_doe.dynamics.simulate import SimSettings, simulate
-from shearer_doe.dynamics.system import BOOTS, N_Q, build_model, forces, initial_state, rhs
-from shearer_doe.errors import InvalidParameterError
+from shearer_doe.dynamics.system import build_model, forces, initial_state, machine_mass_kg
+from shearer_doe.errors import InvalidParameterError, SimulationError
 
-MODEL_PARAMS = scale_parameters(load_parameters({}))[0]  # the 1:10 prototype
+MODEL_PARAMS = scale_parameters(load_parameters({}))[0]  # the 1:10 prototype's similarity image
+QUIET = {
+    "excitation.front_drum_load_scale": 0.0,
+    "excitation.rear_drum_load_scale": 0.0,
+    "excitation.joint_angle_vertical_deg": 0.0,
+    "excitation.joint_angle_lateral_deg": 0.0,
+}
 
 
-def _quiet(params):
-    """Drums off so that only gravity and the contacts act."""
-    return with_overrides(
-        params,
-        {
-            "excitation.front_drum_load_scale": 0.0,
-            "excitation.rear_drum_load_scale": 0.0,
-            "excitation.joint_angle_vertical_deg": 0.0,
-            "excitation.joint_angle_lateral_deg": 0.0,
-        },
-    )
+def _quiet(params, **more):
+    return with_overrides(params, {**QUIET, **more})
 
 
 def test_free_fall_at_the_initial_state_gaps_closed_but_unloaded():
@@ -31,10 +33,10 @@ def test_free_fall_at_the_initial_state_gaps_closed_but_unloaded():
     y = initial_state(m)
     f = forces(0.0, y, m)
     assert np.all(f["normal"] == 0) and np.all(f["mesh"] == 0)
-    acc = rhs(0.0, y, m)[N_Q : 2 * N_Q]
+    acc = f["rates"][V0 : V0 + N_Q]
     g = MODEL_PARAMS["operation"]["gravity_m_s2"]
     np.testing.assert_allclose(acc[1], -g)  # body falls freely
-    np.testing.assert_allclose(acc[7:18:3], -g)  # every boot too
+    np.testing.assert_allclose([acc[boot_q(i) + 1] for i in range(4)], -g)  # every boot too
 
 
 def test_penetration_gives_k_delta_per_boot_and_body_weight_on_the_springs():
@@ -42,10 +44,11 @@ def test_penetration_gives_k_delta_per_boot_and_body_weight_on_the_springs():
     m = build_model(p, duration_s=0.1, seed=0)
     y = initial_state(m)
     delta = 1e-5
-    y[7:18:3] -= delta  # every boot pushed delta into its rail
+    for i in range(4):
+        y[boot_q(i) + 1] -= delta  # every boot pushed delta into its rail
     f = forces(0.0, y, m)
     k = p["boot"]["contact_stiffness_vertical_n_per_m"]
-    np.testing.assert_allclose(f["normal"], k * delta, rtol=1e-12)
+    np.testing.assert_allclose(f["normal"], k * delta, rtol=1e-12)  # full face: K δ0
     # the connections now pull the body down with k_conn * delta per boot
     body_fy = f["generalised"][1] - p["body"]["mass_kg"] * m.gravity[1]
     assert body_fy == pytest.approx(-4 * p["boot"]["connection_stiffness_n_per_m"] * delta)
@@ -56,18 +59,16 @@ def test_guiding_boot_flank_contact_only_beyond_the_clearance():
     m = build_model(p, duration_s=0.1, seed=0)
     c = p["boot"]["clearance_lateral_m"]
     y = initial_state(m)
-    y[8] += 0.9 * c  # front guiding boot moved toward the goaf, inside the clearance
+    y[boot_q(0) + 2] += 0.9 * c  # front guiding boot moved toward the goaf, inside the gap
     assert forces(0.0, y, m)["normal"][0] == 0
-    y[8] += 0.2 * c  # now 0.1 c beyond it
+    y[boot_q(0) + 2] += 0.2 * c  # now 0.1 c beyond it
     k = p["boot"]["contact_stiffness_lateral_n_per_m"]
-    assert forces(0.0, y, m)["normal"][0] == pytest.approx(k * 0.1 * c, rel=1e-9)
+    assert forces(0.0, y, m)["goaf"][0] == pytest.approx(k * 0.1 * c, rel=1e-9)
 
 
 @pytest.mark.parametrize(("key", "angle"), [("pitch_deg", 8.0), ("roll_deg", 5.0)])
 def test_working_condition_tilts_gravity(key, angle):
-    m = build_model(
-        with_overrides(_quiet(MODEL_PARAMS), {f"condition.{key}": angle}), duration_s=0.1, seed=0
-    )
+    m = build_model(_quiet(MODEL_PARAMS, **{f"condition.{key}": angle}), duration_s=0.1, seed=0)
     g = MODEL_PARAMS["operation"]["gravity_m_s2"]
     a = math.radians(angle)
     expected = (
@@ -79,24 +80,61 @@ def test_working_condition_tilts_gravity(key, angle):
     assert np.linalg.norm(m.gravity) == pytest.approx(g)
 
 
-def test_swing_twists_the_rack_front_and_rear_opposite():
-    m0 = build_model(_quiet(MODEL_PARAMS), duration_s=0.1, seed=0)
-    m = build_model(
-        with_overrides(_quiet(MODEL_PARAMS), {"condition.swing_deg": 4.0}), duration_s=0.1, seed=0
+def test_a_machine_sliding_sideways_stops_as_a_coulomb_block_does():
+    """Friction opposes the 2-D sliding velocity (model.md §8). The machine, released sliding
+    across the face at v0 on level rails (flank clearances opened wide, Coulomb friction),
+    is a block on a plane: the friction is μ W while it slides, and its centre of mass stops
+    after v0² / (2 μ g)."""
+    mu, v0 = 0.2, 0.02
+    p = _quiet(
+        MODEL_PARAMS,
+        **{
+            "friction.law": "coulomb",
+            "friction.mu_coulomb": mu,
+            "friction.mu_static": mu,
+            "friction.regularisation_velocity_m_s": 1e-5,
+            "boot.clearance_lateral_m": 1.0,
+            "operation.haulage_speed_m_min": 0.0,
+        },
     )
-    shift = m.rail_lateral - m0.rail_lateral
-    assert shift[0] > 0 > shift[1] and shift[0] == pytest.approx(-shift[1])
+    m = build_model(p, duration_s=0.05, seed=0)
+    y0 = static_state(m)
+    lateral = [2, *(boot_q(i) + 2 for i in range(4))]
+    y = y0.copy()
+    y[[V0 + k for k in lateral]] = v0  # body and boots sliding toward the goaf
+    dt, every, chunk = 2e-6, 25, 100  # record the centre of mass every 0.2 ms
+    masses = m.masses[lateral]  # body (its wheels with it) and boots across the face
+    col = {name: k for k, (name, _) in enumerate(CHANNELS)}
+    shift, friction = [], []
+    for k in range(75):
+        y, rows, done = integrate_rk4(
+            m.kernel, y, t0_s=k * chunk * dt, dt_s=dt, n_steps=chunk, every=every
+        )
+        assert done == chunk
+        shift.append(np.dot(masses, y[lateral] - y0[lateral]) / masses.sum())
+        friction.append(rows[:, [col[f"friction_lateral_{b}"] for b in BOOTS]].sum(axis=1))
+    g = MODEL_PARAMS["operation"]["gravity_m_s2"]
+    t_stop = v0 / (mu * g)
+    friction = np.concatenate(friction)
+    t = np.arange(friction.size) * every * dt
+    sliding = (t > 0.1 * t_stop) & (t < 0.8 * t_stop)
+    np.testing.assert_allclose(friction[sliding], -mu * machine_mass_kg(p) * g, rtol=0.02)
+    # the centre of mass stops where the block does (then the body rocks on its boots)
+    assert max(shift) == pytest.approx(v0**2 / (2 * mu * g), rel=0.005)
+    assert (np.argmax(shift) + 1) * chunk * dt == pytest.approx(t_stop, rel=0.05)
 
 
 def test_short_simulation_outputs_every_channel():
-    s = SimSettings(duration_s=0.04, discard_s=0.01, fs_out_hz=1000.0, max_step_s=2e-4)
+    s = SimSettings(duration_s=0.04, discard_s=0.01, fs_out_hz=1000.0)
     r = simulate(_quiet(MODEL_PARAMS), s, seed=1)
-    names = [f"{b}_{a}" for b in BOOTS for a in "xyz"]
+    names = [f"{b}_{a}" for b in BOOTS for a in "xyz"] + ["body_x", "body_y", "body_z"]
     assert set(names) <= set(r.channels)
+    assert {f"stick_{b}" for b in BOOTS} <= set(r.channels)
     n = {len(v) for v in r.channels.values()}
     assert n == {30}
     assert all(np.all(np.isfinite(v)) for v in r.channels.values())
     assert r.fs_hz == 1000.0 and r.n_rhs_evals > 0
+    assert set(r.units) == set(r.channels) and r.units["body_y"] == "m/s^2"
 
 
 def test_settings_are_validated():
@@ -104,14 +142,13 @@ def test_settings_are_validated():
         SimSettings(method="Euler")
     with pytest.raises(InvalidParameterError, match="discard_s"):
         SimSettings(duration_s=1.0, discard_s=2.0)
+    with pytest.raises(InvalidParameterError, match="target_rel_se"):
+        SimSettings(target_rel_se=1.5)
 
 
 def test_body_rotations_are_output_and_a_tipping_machine_is_refused():
-    """One Cauchy-scaled drum alone rolls the 1:10 body over (its roll moment is ~5x what
-    the weight can hold on the track width): the run fails with the reason instead of
-    returning small-angle numbers for a body that has turned over."""
-    from shearer_doe.errors import SimulationError
-
+    """The Cauchy-scaled cutting load of one drum on the 1:10 body: its roll moment is far
+    more than the weight can hold on the track width. The run fails with the reason."""
     one_drum = with_overrides(
         MODEL_PARAMS,
         {"excitation.front_drum_load_scale": 0.0, "operation.haulage_speed_m_min": 2.0},
@@ -119,43 +156,38 @@ def test_body_rotations_are_output_and_a_tipping_machine_is_refused():
     s = SimSettings(duration_s=1.0, discard_s=0.1, fs_out_hz=1000.0)
     with pytest.raises(SimulationError, match=r"roll reached .* tipping"):
         simulate(one_drum, s, seed=1)
-    # at the prototype's excitation (drum loads scaled with the weight) it stays upright
+    # scaled with the weight (1/C_l), the same load leaves it standing
     gentle = with_overrides(one_drum, {"excitation.rear_drum_load_scale": 0.1})
     r = simulate(gentle, s, seed=1)
     assert np.abs(r.channels["body_roll_rad"]).max() < 0.01
     assert {"body_roll_rad", "body_yaw_rad", "body_pitch_rad"} <= set(r.channels)
 
 
-@pytest.mark.parametrize("method", ["rk4", "etd4"])
-def test_a_diverging_step_is_reported_not_returned_as_nan(method):
-    """Regression: the fastmath kernels once folded the finiteness test away, and a run that
-    blew up came back as NaN recordings. A step far beyond stability must raise."""
-    from shearer_doe.errors import SimulationError
-
-    s = SimSettings(
-        duration_s=0.2, discard_s=0.0, fs_out_hz=1000.0, method=method, dt_s=5e-4, oversample=2
-    )
+def test_a_diverging_step_is_reported_not_returned_as_nan():
+    s = SimSettings(duration_s=0.2, discard_s=0.0, fs_out_hz=1000.0, dt_s=5e-4, oversample=2)
     with pytest.raises(SimulationError, match=r"diverged|tipping"):
         simulate(MODEL_PARAMS, s, seed=1)
 
 
-def test_swing_turns_the_boot_friction_along_the_skewed_rail():
-    """Oblique cutting (model.md §1.5): the rail runs along t = (cos γ, 0, -sin γ) in the body
-    frame, so the friction on a sliding boot has the lateral component -tan γ per unit x.
-    Checked on a flat boot (no flank contact): its z force less the connection spring."""
-    gamma = 6.0
-    p = with_overrides(_quiet(MODEL_PARAMS), {"condition.swing_deg": gamma})
-    m = build_model(p, duration_s=0.5, seed=2)
-    y = initial_state(m)
-    y[7:18:3] -= 1e-5  # pressed onto the rails
-    y[N_Q + 6 : N_Q + 18 : 3] = 0.02  # every boot sliding forward
-    f = forces(0.1, y, m)
-    gen = f["generalised"] - m.masses * np.r_[m.gravity, [0, 0, 0], np.tile(m.gravity, 4), [0] * 6]
-    k_c = p["boot"]["connection_stiffness_n_per_m"]
-    c_c = p["boot"]["connection_damping_n_s_per_m"]
-    for i in (2, 3):  # flat boots
-        j = 6 + 3 * i
-        spring_z = k_c * (m.boot_points[i, 2] - y[j + 2]) + c_c * (0 - y[N_Q + j + 2])
-        lateral = gen[j + 2] - spring_z
-        assert f["friction"][i] < 0  # opposes the forward sliding
-        assert lateral == pytest.approx(-math.tan(math.radians(gamma)) * f["friction"][i])
+@pytest.mark.parametrize(
+    ("key", "value", "words"),
+    [
+        ("boot.guide_mass_kg", -0.2, "> 0"),
+        ("boot.restitution", 1.5, "(0, 1]"),
+        ("boot.clearance_lateral_m", 0.0, "> 0"),
+        ("mesh.contact_ratio", 2.5, "[1, 2]"),
+        ("friction.mu_coulomb", -0.1, "(0, 2]"),
+        ("mesh.harmonics", 2.5, "integer"),
+        ("boot.contact_area", "hertz", "winkler"),
+    ],
+)
+def test_parameters_are_refused_outside_their_physical_range(key, value, words):
+    with pytest.raises(InvalidParameterError) as err:
+        with_overrides(MODEL_PARAMS, {key: value})
+    msg = str(err.value)
+    assert f"`{key}`" in msg and words in msg and len(msg.splitlines()) == 1
+
+
+def test_static_friction_below_kinetic_is_refused():
+    with pytest.raises(InvalidParameterError, match="mu_static"):
+        with_overrides(MODEL_PARAMS, {"friction.mu_static": 0.1, "friction.mu_coulomb": 0.2})

@@ -1,0 +1,453 @@
+"""The compiled right-hand side of the walking-unit model and its fixed-step integrator.
+
+:func:`rhs` is the only implementation of the equations of motion: every path (the fixed-step
+integrator, ``solve_ivp``, the static pre-load, the force diagnostics used by the tests) calls
+it. The force laws come from :mod:`~shearer_doe.dynamics.laws` and
+:func:`~shearer_doe.dynamics.patch.face_contact`; the parameters arrive as named tuples
+(:class:`KernelModel`), the state as in :mod:`~shearer_doe.dynamics.layout`.
+
+Frames (``model.md`` §7, §8): one ground frame on the conveyor (x along the face in the haulage
+direction, y up, z out of the coal wall); gravity is tilted into it by the working-condition
+angles. The rack, the guiding boots' rail and the shovel plate share one pan-joint profile.
+Body rotations are small (vibration only). Every kernel releases the GIL (``nogil``) and uses
+IEEE arithmetic.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from shearer_doe.dynamics.laws import (
+    FrictionParams,
+    dead_zone,
+    engagement,
+    friction_2d,
+    mesh_stiffness,
+    point_contact,
+    profile_height,
+    rack_frame,
+    segment,
+    start_ramp,
+)
+from shearer_doe.dynamics.layout import (
+    BOOT_DOF,
+    D_FACE,
+    D_FRIC_X,
+    D_FRIC_Y,
+    D_FRIC_Z,
+    D_GOAF,
+    D_HAUL,
+    D_HOOK,
+    D_LIFT,
+    D_MESH,
+    D_NORMAL,
+    D_TOP,
+    D_TORQUE,
+    N_DIAG,
+    N_Q,
+    N_RECORD,
+    N_STATE,
+    Q_BOOTS,
+    Q_PHI,
+    Q_WHEELS,
+    RECORD_INDEX,
+    RECORD_KIND,
+    V0,
+    Z_FLANK,
+    Z_TOP,
+)
+from shearer_doe.dynamics.patch import face_integrals
+
+__all__ = [
+    "BootParams",
+    "DriveParams",
+    "Geometry",
+    "KernelModel",
+    "integrate_rk4",
+    "rhs",
+    "rhs_callable",
+]
+
+_JIT = {"cache": True, "nogil": True}
+_KIND = np.array(RECORD_KIND, dtype=np.int64)
+_INDEX = np.array(RECORD_INDEX, dtype=np.int64)
+
+
+class BootParams(NamedTuple):
+    """Boot connections and boot-rail contacts (model.md §2.1, §2.5)."""
+
+    k_conn: float  # N/m, each direction
+    c_conn: float  # N s/m
+    k_vertical: float  # N/m, top face and hook
+    k_lateral: float  # N/m, flanks
+    exponent: float  # of the point contacts
+    chi: float  # s/m, contact damping per unit stiffness
+    clearance_vertical: float  # m
+    clearance_lateral: float  # m
+    winkler: bool  # top faces as Winkler areas (else point contacts)
+    guide_a: float  # m, face length (x) and width (z)
+    guide_b: float
+    flat_a: float
+    flat_b: float
+    guide_k_pin: float  # N m/rad, pitch spring between boot and body (seized pin: stiff)
+    guide_c_pin: float  # N m s/rad
+    flat_k_pin: float
+    flat_c_pin: float
+
+
+class DriveParams(NamedTuple):
+    """Drive wheels on their bearings, the pin-rack mesh and the drive train (model.md §2.4)."""
+
+    k_bearing: float  # N/m
+    c_bearing: float  # N s/m
+    cos_alpha: float  # of the pressure angle
+    sin_alpha: float
+    r_p: float  # m
+    pitch_error: float  # m
+    pin_pitch: float  # m
+    k_pair: float  # N/m, one pair in mesh
+    contact_ratio: float
+    harmonics: int
+    backlash: float  # m, half backlash
+    zeta: float  # mesh damping ratio
+    wheel_mass: float  # kg
+    k_drive: float  # N m/rad
+    c_drive: float  # N m s/rad
+    omega: float  # rad/s, commanded wheel speed v_h / r_p
+    ramp_s: float  # s, start-up of the drive and the loads
+
+
+class Geometry(NamedTuple):
+    """Attachment points on the body (body frame, m) and the rail under the machine."""
+
+    boots: NDArray  # (4, 3)
+    wheels: NDArray  # (2, 3)
+    drums: NDArray  # (2, 3)
+    rail_x0: float  # m, first node of the rail grid
+    rail_dx: float  # m, node spacing (one pan)
+    rail_top: NDArray  # (n,) rail-top height, m
+    rail_arc: NDArray  # (n,) arc length along the rail at the nodes, m
+    rail_lateral: NDArray  # (n,) lateral deviation of the rack, m
+    boot_lateral: NDArray  # (4,) lateral rack position at each boot, m
+    wheel_s0: NDArray  # (2,) each wheel's arc position on the rack at rest, m
+
+
+class KernelModel(NamedTuple):
+    """Everything :func:`rhs` needs."""
+
+    boot: BootParams
+    friction: FrictionParams
+    drive: DriveParams
+    geom: Geometry
+    load_dt: float  # s
+    loads: NDArray  # (2, n, 3) forces at the drum positions, N
+    masses: NDArray  # (N_Q,) generalised masses and inertias
+    gforce: NDArray  # (N_Q,) the weight as generalised forces
+
+
+@njit(**_JIT)
+def _attach(y, px, py, pz):
+    """Position and velocity of the body point (px, py, pz) (small rotations)."""
+    fx, fy, fz = y[Q_PHI], y[Q_PHI + 1], y[Q_PHI + 2]
+    wx, wy, wz = y[V0 + Q_PHI], y[V0 + Q_PHI + 1], y[V0 + Q_PHI + 2]
+    return (
+        px + y[0] + fy * pz - fz * py,
+        py + y[1] + fz * px - fx * pz,
+        pz + y[2] + fx * py - fy * px,
+        y[V0] + wy * pz - wz * py,
+        y[V0 + 1] + wz * px - wx * pz,
+        y[V0 + 2] + wx * py - wy * px,
+    )
+
+
+@njit(**_JIT)
+def _on_body(out, px, py, pz, fx, fy, fz):
+    """Add a force applied at body point (px, py, pz) and its moment about the c.g."""
+    out[V0] += fx
+    out[V0 + 1] += fy
+    out[V0 + 2] += fz
+    out[V0 + 3] += py * fz - pz * fy
+    out[V0 + 4] += pz * fx - px * fz
+    out[V0 + 5] += px * fy - py * fx
+
+
+@njit(**_JIT)
+def _top_face(i, y, m, xb, yb, pitch, ddot):
+    """Top-face contact of boot ``i``: (F N, F_x N, m_x N m, m_z N m).
+
+    The Winkler face a x b on the rail under it (model.md §2.1): where the face spans a pan
+    joint it is cut at the joint and each part meets its own pan, so a boot crossing a joint
+    rocks over it instead of jumping. The penetration over each part is a plane: rail minus
+    face, tilted along x by the pan's slope minus the boot's pitch and across z by the body's
+    roll. F_x is the rail's slope pushing back (the force is normal to each pan), m_x the roll
+    moment on the body, m_z the pitch moment on the boot, all from the pressure.
+    """
+    b, g = m.boot, m.geom
+    x0, dx, top = g.rail_x0, g.rail_dx, g.rail_top
+    if not b.winkler:
+        rail, slope = profile_height(x0, dx, top, xb)
+        f, _ = point_contact(rail - yb, ddot, b.k_vertical, b.chi, b.exponent)
+        return f, -f * slope, 0.0, 0.0
+    a, w = (b.guide_a, b.guide_b) if i < 2 else (b.flat_a, b.flat_b)
+    lo, hi = xb - 0.5 * a, xb + 0.5 * a
+    k_lo, k_hi = segment(x0, dx, top.size, lo), segment(x0, dx, top.size, hi)
+    i0 = i_xi = i_eta = i_sl = 0.0
+    for k in range(k_lo, k_hi + 1):
+        p_lo = lo if k == k_lo else x0 + k * dx
+        p_hi = hi if k == k_hi else x0 + (k + 1) * dx
+        if p_hi <= p_lo:
+            continue
+        slope = (top[k + 1] - top[k]) / dx
+        xc = 0.5 * (p_lo + p_hi)
+        d0 = top[k] + slope * (xc - (x0 + k * dx)) - (yb + pitch * (xc - xb))
+        j0, j_xi, j_eta, _ = face_integrals(p_hi - p_lo, w, d0, slope - pitch, y[Q_PHI])
+        i0 += j0
+        i_xi += j_xi + (xc - xb) * j0
+        i_eta += j_eta
+        i_sl += slope * j0
+    fac = 1.0 + b.chi * ddot
+    if i0 <= 0.0 or fac <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    kw = b.k_vertical / (a * w) * fac
+    return kw * i0, -kw * i_sl, -kw * i_eta, kw * i_xi
+
+
+@njit(**_JIT)
+def _boot(i, y, m, out, diag):
+    """Connection, pin, contacts and friction of boot ``i``; its reactions on the body."""
+    b, g = m.boot, m.geom
+    px, py, pz = g.boots[i, 0], g.boots[i, 1], g.boots[i, 2]
+    ax, ay, az, adx, ady, adz = _attach(y, px, py, pz)
+    j = Q_BOOTS + BOOT_DOF * i
+    rbx, rby, rbz, pitch = y[j], y[j + 1], y[j + 2], y[j + 3]
+    vbx, vby, vbz = y[V0 + j], y[V0 + j + 1], y[V0 + j + 2]
+    fcx = b.k_conn * (ax - rbx) + b.c_conn * (adx - vbx)
+    fcy = b.k_conn * (ay - rby) + b.c_conn * (ady - vby)
+    fcz = b.k_conn * (az - rbz) + b.c_conn * (adz - vbz)
+    _on_body(out, px, py, pz, -fcx, -fcy, -fcz)
+    k_pin, c_pin = (b.guide_k_pin, b.guide_c_pin) if i < 2 else (b.flat_k_pin, b.flat_c_pin)
+    t_pin = k_pin * (y[Q_PHI + 2] - pitch) + c_pin * (y[V0 + Q_PHI + 2] - y[V0 + j + 3])
+    out[V0 + Q_PHI + 2] -= t_pin
+    top, slope = profile_height(g.rail_x0, g.rail_dx, g.rail_top, rbx)
+    n_top, fx_top, m_x, m_z = _top_face(i, y, m, rbx, rby, pitch, slope * vbx - vby)
+    out[V0 + Q_PHI] += m_x  # the boots follow the body in roll
+    n_hook = n_goaf = n_face = fx_side = 0.0
+    if i < 2:  # guiding boot: hook underside and both flanks of the rack, with clearance
+        n_hook, _ = point_contact(
+            rby - top - b.clearance_vertical, vby - slope * vbx, b.k_vertical, b.chi, b.exponent
+        )
+        zr, zs = profile_height(g.rail_x0, g.rail_dx, g.rail_lateral, rbx)
+        zr += g.boot_lateral[i]
+        n_goaf, _ = point_contact(
+            rbz - zr - b.clearance_lateral, vbz - zs * vbx, b.k_lateral, b.chi, b.exponent
+        )
+        n_face, _ = point_contact(
+            zr - rbz - b.clearance_lateral, zs * vbx - vbz, b.k_lateral, b.chi, b.exponent
+        )
+        fx_side = n_hook * slope + (n_goaf - n_face) * zs  # each normal to its rail face
+    zi = Z_TOP + 2 * i  # horizontal faces slide along x and across z
+    fxa, fza, zdx, zdz = friction_2d(m.friction, vbx, vbz, n_top + n_hook, y[zi], y[zi + 1])
+    out[zi], out[zi + 1] = zdx, zdz
+    fxb = fyb = 0.0
+    if i < 2:  # the flanks slide along x and y
+        zf = Z_FLANK + 2 * i
+        fxb, fyb, zdx, zdy = friction_2d(m.friction, vbx, vby, n_goaf + n_face, y[zf], y[zf + 1])
+        out[zf], out[zf + 1] = zdx, zdy
+    out[V0 + j] += fcx + fx_top + fx_side + fxa + fxb
+    out[V0 + j + 1] += fcy + n_top - n_hook + fyb + fxa * slope  # friction along the pan
+    out[V0 + j + 2] += fcz + n_face - n_goaf + fza
+    out[V0 + j + 3] += m_z + t_pin
+    diag[D_NORMAL + i] = n_top + n_hook + n_goaf + n_face
+    diag[D_TOP + i] = n_top
+    diag[D_FRIC_X + i] = fxa + fxb
+    diag[D_FRIC_Z + i] = fza
+    if i < 2:
+        diag[D_HOOK + i], diag[D_GOAF + i], diag[D_FACE + i] = n_hook, n_goaf, n_face
+        diag[D_FRIC_Y + i] = fyb
+
+
+@njit(**_JIT)
+def _wheel(jw, y, m, out, diag, torque):
+    """Bearing, pin-rack mesh and drive torque of wheel ``jw``; reactions on the body.
+
+    The mesh deflection along the line of action is measured in the rack's local frame
+    (:func:`~shearer_doe.dynamics.laws.rack_frame`): δ = (r_p θ − s − e_p(s)) cos α_p −
+    (e − r_p) sin α_p, s the wheel's travel along the rack, e its height above the pitch line.
+    The forces are −F ∂δ/∂q, so the mesh is conservative, and the wheel's travel along the
+    rail is exactly r_p θ at constant deflection. The drive's reaction torque acts on the body.
+    """
+    d, g = m.drive, m.geom
+    px, py, pz = g.wheels[jw, 0], g.wheels[jw, 1], g.wheels[jw, 2]
+    ax, ay, _, adx, ady, _ = _attach(y, px, py, pz)
+    j = Q_WHEELS + 3 * jw
+    x, yw, th = y[j], y[j + 1], y[j + 2]
+    vx, vy, vth = y[V0 + j], y[V0 + j + 1], y[V0 + j + 2]
+    fwx = d.k_bearing * (ax - x) + d.c_bearing * (adx - vx)
+    fwy = d.k_bearing * (ay - yw) + d.c_bearing * (ady - vy)
+    _on_body(out, px, py, pz, -fwx, -fwy, 0.0)
+    s, e, sx, sy, ex, ey = rack_frame(
+        g.rail_x0, g.rail_dx, g.rail_top, g.rail_arc, d.pin_pitch, x, yw
+    )
+    travel = s - g.wheel_s0[jw]
+    phase = 2.0 * math.pi * travel / d.pin_pitch
+    err = d.pitch_error * math.sin(phase)
+    ds = 1.0 + d.pitch_error * 2.0 * math.pi / d.pin_pitch * math.cos(phase)  # d(s + err)/ds
+    ca, sa = d.cos_alpha, d.sin_alpha
+    delta = (d.r_p * th - travel - err) * ca - (e - d.r_p) * sa
+    dx_ = -ds * sx * ca - ex * sa  # ∂δ/∂x, ∂δ/∂y
+    dy_ = -ds * sy * ca - ey * sa
+    ddot = d.r_p * vth * ca + dx_ * vx + dy_ * vy
+    km = mesh_stiffness(d.k_pair, d.contact_ratio, d.harmonics, phase)
+    cm = 2.0 * d.zeta * math.sqrt(km * d.wheel_mass)
+    fm = km * dead_zone(delta, d.backlash) + cm * ddot * engagement(delta, d.backlash)
+    out[V0 + j] += fwx - fm * dx_
+    out[V0 + j + 1] += fwy - fm * dy_
+    diag[D_HAUL + jw] = -fm * dx_
+    diag[D_LIFT + jw] = -fm * dy_
+    out[V0 + j + 2] += torque - fm * d.r_p * ca
+    out[V0 + Q_PHI + 2] -= torque  # the drive train is mounted on the body
+    diag[D_MESH + jw] = fm
+    diag[D_TORQUE + jw] = torque
+
+
+@njit(**_JIT)
+def _drive_torque(y, d, ramp, ramp_angle):
+    """Torque of each haulage drive at its wheel, N m.
+
+    The two drives share the load equally (master-slave torque control of the two haulage
+    inverters [R]): each applies k_t (Ω ∫s dt − θ̄) + c_t (Ω s − θ̄'), θ̄ the mean of the two
+    wheels' angles relative to the body (whose pitch carries the gearboxes), s(t) the start-up
+    ramp. A wheel that crosses a pan joint before the other (its travel shifts by r_p Δψ there)
+    then does not make the two fight through the drive.
+    """
+    jf, jr = Q_WHEELS + 2, Q_WHEELS + 5
+    th = 0.5 * (y[jf] + y[jr]) - y[Q_PHI + 2]
+    vth = 0.5 * (y[V0 + jf] + y[V0 + jr]) - y[V0 + Q_PHI + 2]
+    return d.k_drive * (d.omega * ramp_angle - th) + d.c_drive * (d.omega * ramp - vth)
+
+
+@njit(**_JIT)
+def _loads(t, ramp, m, out):
+    """The forces at the drum positions (cutting loads or exciter), linear in time."""
+    n = m.loads.shape[1]
+    u = t / m.load_dt
+    k = min(max(int(math.floor(u)), 0), n - 2)  # noqa: RUF046 (numba typing)
+    w = min(max(u - k, 0.0), 1.0)
+    for dr in range(2):
+        f = m.loads[dr]
+        fx = (f[k, 0] * (1.0 - w) + f[k + 1, 0] * w) * ramp
+        fy = (f[k, 1] * (1.0 - w) + f[k + 1, 1] * w) * ramp
+        fz = (f[k, 2] * (1.0 - w) + f[k + 1, 2] * w) * ramp
+        p = m.geom.drums[dr]
+        _on_body(out, p[0], p[1], p[2], fx, fy, fz)
+
+
+@njit(**_JIT)
+def rhs(t, y, m, out, diag):
+    """dy/dt of the state (``layout``) into ``out``; the force diagnostics into ``diag``.
+
+    Allocation-free scalar code: generalised forces accumulate in the velocity slots of
+    ``out`` and are divided by the generalised masses at the end.
+    """
+    for k in range(N_Q):
+        out[k] = y[V0 + k]
+        out[V0 + k] = m.gforce[k]
+    ramp, ramp_angle = start_ramp(t, m.drive.ramp_s)
+    for i in range(4):
+        _boot(i, y, m, out, diag)
+    torque = _drive_torque(y, m.drive, ramp, ramp_angle)
+    for jw in range(2):
+        _wheel(jw, y, m, out, diag, torque)
+    _loads(t, ramp, m, out)
+    for k in range(N_Q):
+        out[V0 + k] /= m.masses[k]
+
+
+@njit(**_JIT)
+def _record(row, y, ydot, diag, rec):
+    for c in range(N_RECORD):
+        kind, idx = _KIND[c], _INDEX[c]
+        if kind == 0:
+            rec[row, c] = ydot[idx]
+        elif kind == 1:
+            rec[row, c] = diag[idx]
+        else:
+            rec[row, c] = y[idx]
+
+
+@njit(**_JIT)
+def _rk4(m, y0, t0, dt, n_steps, every, rec):
+    y = y0.copy()
+    n = y.size
+    k1, k2, k3, k4, tmp = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    diag = np.zeros(N_DIAG)
+    h = 0.5 * dt
+    row = 0
+    for s in range(n_steps):
+        t = t0 + s * dt
+        rhs(t, y, m, k1, diag)
+        if s % every == 0 and row < rec.shape[0]:
+            _record(row, y, k1, diag, rec)
+            row += 1
+        for k in range(n):
+            tmp[k] = y[k] + h * k1[k]
+        rhs(t + h, tmp, m, k2, diag)
+        for k in range(n):
+            tmp[k] = y[k] + h * k2[k]
+        rhs(t + h, tmp, m, k3, diag)
+        for k in range(n):
+            tmp[k] = y[k] + dt * k3[k]
+        rhs(t + dt, tmp, m, k4, diag)
+        finite = True
+        for k in range(n):
+            y[k] += dt / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k])
+            finite = finite and math.isfinite(y[k])
+        if not finite:
+            return y, s
+    return y, n_steps
+
+
+def integrate_rk4(
+    m: KernelModel, y0: NDArray, *, t0_s: float, dt_s: float, n_steps: int, every: int
+) -> tuple[NDArray, NDArray, int]:
+    """Classic RK4 with a fixed step from ``t0_s``; one recorded row every ``every`` steps.
+
+    Returns
+    -------
+    (y_end, rows (n_steps // every, N_RECORD), steps_done)
+        ``steps_done < n_steps`` when the state stopped being finite (the step was too large
+        or the model blew up); the rows after that point are zero.
+    """
+    rec = np.zeros((-(-n_steps // every), N_RECORD))
+    y, done = _rk4(
+        m, np.asarray(y0, dtype=np.float64), float(t0_s), float(dt_s), int(n_steps), int(every), rec
+    )
+    return y, rec, int(done)
+
+
+def rhs_callable(m: KernelModel):
+    """``f(t, y) -> dy/dt`` on :func:`rhs` for ``solve_ivp``; ``f.diag`` holds the force
+    diagnostics of the last call (layout ``D_*``)."""
+    diag = np.zeros(N_DIAG)
+
+    def f(t, y):
+        out = np.empty(N_STATE)
+        rhs(float(t), np.asarray(y, dtype=np.float64), m, out, diag)
+        return out
+
+    f.diag = diag
+    return f
+
+
+def record_row(m: KernelModel, t: float, y: NDArray) -> NDArray:
+    """One recorded output row (layout ``CHANNELS``) at state ``y``."""
+    out, diag, rec = np.empty(N_STATE), np.zeros(N_DIAG), np.zeros((1, N_RECORD))
+    y = np.asarray(y, dtype=np.float64)
+    rhs(float(t), y, m, out, diag)
+    _record(0, y, out, diag, rec)
+    return rec[0]
