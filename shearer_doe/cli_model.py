@@ -85,6 +85,11 @@ def _run(args: argparse.Namespace) -> int:
         f"{out['measured']} runs simulated and measured; analysis of {out['responses']} "
         f"responses in {out['report']}"
     )
+    print(
+        "standard error of a run's boot RMS (batch means): median "
+        f"{100 * out['relative_se_median']:.1f} % of the value, worst response "
+        f"{100 * out['relative_se_max']:.1f} %"
+    )
     return _report_failures(out["failed"])
 
 

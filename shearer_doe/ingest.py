@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from shearer_doe._stats import batch_means
 from shearer_doe.design.plan import Plan, make_plan
 from shearer_doe.errors import InvalidParameterError, RecordingFormatError
 from shearer_doe.io.config import load_experiment
@@ -25,6 +26,7 @@ from shearer_doe.signals.recording import Channel
 
 __all__ = [
     "METRICS",
+    "SE_SUFFIX",
     "IngestResult",
     "ingest_experiment",
     "ingest_run",
@@ -49,6 +51,7 @@ METRICS = (
     "level_db",
 )
 _WIDE = {"rms_ac": "rms", "peak_ac": "peak"}
+SE_SUFFIX = "_se"  # the standard error of a wide column sits beside it under this suffix
 _UNITS = {
     "mean": "m/s^2",
     "rms_ac": "m/s^2",
@@ -127,6 +130,8 @@ def ingest_run(run: int, ds: DatasetSpec) -> tuple[list[dict], list[str]]:
     for ch in cut:
         m = channel_metrics(ch, ds.metrics)
         boot, axis = ch.name.rsplit("_", 1)
+        # the RMS of a stationary record is known to its batch-means standard error
+        se = {"rms_ac": batch_means(ch.data, ch.fs_hz).se}
         for key in METRICS:
             rows.append(
                 {
@@ -135,6 +140,7 @@ def ingest_run(run: int, ds: DatasetSpec) -> tuple[list[dict], list[str]]:
                     "axis": axis,
                     "metric": key,
                     "value": m[key],
+                    "se": se.get(key, float("nan")),
                     "unit": _UNITS.get(key, ""),
                     "settings": settings,
                 }
@@ -194,6 +200,19 @@ def _wide(long: pd.DataFrame, plan: Plan) -> pd.DataFrame:
         index="run", columns="column", values="value", aggfunc="first", sort=False
     ).reset_index()
     wide.columns.name = None
+    with_se = long[long["se"].notna()]
+    if not with_se.empty:  # each RMS with its standard error beside it: <column>_se
+        se = with_se.pivot_table(
+            index="run", columns="column", values="se", aggfunc="first", sort=False
+        )
+        se.columns = [f"{c}{SE_SUFFIX}" for c in se.columns]
+        wide = wide.merge(se.reset_index(), on="run", how="left")
+        order = ["run"]
+        for c in wide.columns[1:]:
+            if not c.endswith(SE_SUFFIX):
+                order += [c] + ([f"{c}{SE_SUFFIX}"] if f"{c}{SE_SUFFIX}" in wide else [])
+        wide = wide[order]
+    wide.columns.name = None
     return plan.table[["run", *factors]].merge(wide, on="run", how="inner")
 
 
@@ -203,6 +222,7 @@ LONG_COLUMNS = (
     "axis",
     "metric",
     "value",
+    "se",
     "unit",
     "t0_s",
     "t1_s",

@@ -179,6 +179,8 @@ def _display(frame: pd.DataFrame) -> pd.DataFrame:
 def _section(a: ResponseAnalysis, tables: dict[str, pd.DataFrame], figs: list[str]) -> str:
     parts = [f'<h2 id="{_slug(a.response)}">{html.escape(a.response)}</h2>']
     parts += [f'<p class="warn">{html.escape(w)}</p>' for w in a.warnings]
+    if (u := _uncertainty_line(a)) is not None:
+        parts.append(f"<p>{html.escape(u)}</p>")
     for name, frame in tables.items():
         parts.append(f"<h3>{html.escape(name)}</h3>")
         parts.append(_display(frame).to_html(index=False))
@@ -296,9 +298,29 @@ def format_range(analysis: ResponseAnalysis) -> str:
     return "\n".join(lines)
 
 
+def _uncertainty_line(a: ResponseAnalysis) -> str | None:
+    u = a.uncertainty()
+    if u is None:
+        return None
+    parts = []
+    if "median" in u:
+        parts.append(
+            f"standard error of each run's value (batch means): median {_num(u['median'])}, "
+            f"max {_num(u['max'])} ({100 * u['relative_median']:.1f} % of the value, median)"
+        )
+    if "replicate_median" in u:
+        parts.append(
+            f"standard error of a run's mean from its replicates: median "
+            f"{_num(u['replicate_median'])}"
+        )
+    return "; ".join(parts)
+
+
 def format_analysis(a: ResponseAnalysis) -> str:
     """Everything about one response as plain text (what ``shearer-doe analyze`` prints)."""
     out = [f"== response {a.response} (goal: {a.settings.goal}; SS by {a.anova.method})"]
+    if (u := _uncertainty_line(a)) is not None:
+        out.append(u)
     if a.range is not None:
         out += ["-- range analysis", format_range(a)]
         for name, c in a.range.cells.items():

@@ -10,6 +10,7 @@ from shearer_doe.analysis.design_table import design_from_columns, design_from_p
 from shearer_doe.analysis.summary import AnalysisSettings, ResponseAnalysis, analyze_response
 from shearer_doe.design.plan import Plan, make_plan
 from shearer_doe.errors import ConfigError, DesignError, InvalidParameterError
+from shearer_doe.ingest import SE_SUFFIX
 from shearer_doe.io.config import load_experiment
 from shearer_doe.io.tables import numeric_columns, read_table, write_plan
 
@@ -151,19 +152,29 @@ def analyze_plan(
         responses = [
             c
             for c in resp.columns
-            if c not in plan.columns and c != "run" and pd.api.types.is_numeric_dtype(resp[c])
+            if c not in plan.columns
+            and c != "run"
+            and not c.endswith(SE_SUFFIX)
+            and pd.api.types.is_numeric_dtype(resp[c])
         ]
         if not responses:
             raise ConfigError(f"{responses_path}: no numeric response columns besides the plan's.")
     numeric_columns(resp, responses, responses_path)
-    rows, mats = _plan_observations(plan, resp, responses)
+    errors = [f"{n}{SE_SUFFIX}" for n in responses if f"{n}{SE_SUFFIX}" in resp.columns]
+    rows, mats = _plan_observations(plan, resp, [*responses, *errors])
     if rows.empty:
         raise ConfigError(f"{responses_path}: no run matches a run of {plan_path}.")
     design = _design_or_config_error(plan_path, lambda: design_from_plan(rows))
     return [
         _design_or_config_error(
             responses_path,
-            lambda n=n: analyze_response(design, mats[n], response=n, settings=settings),
+            lambda n=n: analyze_response(
+                design,
+                mats[n],
+                response=n,
+                settings=settings,
+                standard_errors=mats.get(f"{n}{SE_SUFFIX}"),
+            ),
         )
         for n in responses
     ]
@@ -214,15 +225,24 @@ def run_experiment(
     names = [f"rms_{b}_{a}" for b in BOOTS for a in "xyz" if f"rms_{b}_{a}" in res.wide]
     settings = AnalysisSettings(pool="ms-below-error")
     analyses = [
-        analyze_response(design, res.wide[n].to_numpy(), response=n, settings=settings)
+        analyze_response(
+            design,
+            res.wide[n].to_numpy(),
+            response=n,
+            settings=settings,
+            standard_errors=res.wide[f"{n}{SE_SUFFIX}"].to_numpy(),
+        )
         for n in names
     ]
     files = report.write_analysis_report(
         analyses, out / "analysis", title=f"Simulated {plan.spec.name}"
     )
+    rel = [a.uncertainty()["relative_median"] for a in analyses]
     return {
         "failed": sim["failed"],
         "measured": len(res.wide),
         "responses": len(names),
         "report": files["index.html"],
+        "relative_se_median": float(pd.Series(rel).median()) if rel else float("nan"),
+        "relative_se_max": float(pd.Series(rel).max()) if rel else float("nan"),
     }

@@ -197,3 +197,39 @@ def test_analyze_user_errors_exit_2_one_line(tmp_path, capsys, content, args, ne
     assert needle in err, err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert not (tmp_path / "out").exists()
+
+
+def test_standard_errors_beside_a_response_are_carried_not_analysed(tmp_path, capsys):
+    """A responses table with ``<name>_se`` beside ``<name>`` (what ingest and run write):
+    the SE column is not taken for a response; the analysis reports it (text and JSON)."""
+    exp = ROOT / "experiments" / "thesis-l16" / "experiment.toml"
+    assert main(["plan", str(exp), "-o", str(tmp_path)]) == 0
+    plan = pd.read_csv(tmp_path / "plan.csv")
+    rng = np.random.default_rng(0)
+    y = 2.0 + 0.1 * rng.standard_normal(len(plan))
+    se = 0.02 * y
+    pd.DataFrame({"run": plan["run"], "rms_a": y, "rms_a_se": se}).to_csv(
+        tmp_path / "responses.csv", index=False
+    )
+    out = tmp_path / "r.json"
+    code = main(
+        [
+            "analyze",
+            "--plan",
+            str(tmp_path / "plan.csv"),
+            "--responses",
+            str(tmp_path / "responses.csv"),
+            "--json",
+            str(out),
+        ]
+    )
+    assert code == 0
+    text = capsys.readouterr().out
+    assert "response rms_a " in text and "rms_a_se" not in text.split("== response")[0]
+    assert "standard error of each run's value" in text
+    doc = json.loads(out.read_text())
+    assert list(doc["responses"]) == ["rms_a"]
+    u = doc["responses"]["rms_a"]["standard_errors"]
+    assert u["relative_median"] == pytest.approx(0.02)
+    assert u["max"] == pytest.approx(se.max())
+    assert sorted(u["per_run"]) == pytest.approx(sorted(se))

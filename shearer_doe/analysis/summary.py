@@ -72,6 +72,8 @@ class ResponseAnalysis:
     """Everything known about one response.
 
     ``range`` and ``prediction`` are None when the data are unbalanced (missing runs).
+    ``standard_errors`` holds, when known, each run's standard error of the response value
+    (a simulated RMS's batch-means error), in the order of the observations.
     """
 
     response: str
@@ -81,6 +83,32 @@ class ResponseAnalysis:
     sn: SnAnalysis | None
     prediction: Prediction | None
     warnings: tuple[str, ...] = field(default=())
+    standard_errors: np.ndarray | None = None
+    observations: np.ndarray | None = None
+
+    def uncertainty(self) -> dict | None:
+        """Summary of the per-run standard errors: ``median``, ``max`` (in the response's
+        unit) and ``relative_median`` (SE over the value); with replicates also
+        ``replicate_median``, the standard error of a run's mean from the replicates' spread
+        (s/√r). None when neither is known."""
+        obs = None if self.observations is None else np.asarray(self.observations, float)
+        reps = obs is not None and obs.ndim == 2 and obs.shape[1] > 1
+        if self.standard_errors is None and not reps:
+            return None
+        out: dict = {}
+        if self.standard_errors is not None:
+            se = np.asarray(self.standard_errors, dtype=float).ravel()
+            y = obs.ravel() if obs is not None else np.full(se.size, np.nan)
+            out.update(
+                per_run=[float(v) for v in se],
+                median=float(np.nanmedian(se)),
+                max=float(np.nanmax(se)),
+                relative_median=float(np.nanmedian(se / np.abs(y))),
+            )
+        if reps:
+            spread = obs.std(axis=1, ddof=1) / np.sqrt(obs.shape[1])
+            out["replicate_median"] = float(np.median(spread))
+        return out
 
     def to_dict(self) -> dict:
         """The JSON shape of ``shearer-doe analyze --json`` for this response."""
@@ -107,6 +135,7 @@ class ResponseAnalysis:
             "sn": sn,
             "prediction": None if self.prediction is None else self.prediction.to_dict(),
             "warnings": list(self.warnings),
+            "standard_errors": self.uncertainty(),
         }
 
 
@@ -155,6 +184,7 @@ def analyze_response(
     *,
     response: str = "y",
     settings: AnalysisSettings | None = None,
+    standard_errors: np.ndarray | None = None,
 ) -> ResponseAnalysis:
     """Range analysis, ANOVA, optional S/N and the prediction at the optimum of one response.
 
@@ -164,6 +194,8 @@ def analyze_response(
     y : array-like, shape (runs,) or (runs, replicates)
     response : str
     settings : AnalysisSettings, optional
+    standard_errors : array-like, optional
+        Standard error of each observation (same shape as ``y``), reported beside it.
 
     Returns
     -------
@@ -188,7 +220,10 @@ def analyze_response(
     else:
         notes.append("K, k, R and the prediction are not reported from unbalanced data")
     sn = _sn_analysis(design, obs, s) if s.sn and res.method == "k-sums" else None
-    return ResponseAnalysis(response, s, rng, res, sn, pred, tuple(notes))
+    se = None
+    if standard_errors is not None:
+        se = np.asarray(standard_errors, dtype=float).reshape(obs.shape)
+    return ResponseAnalysis(response, s, rng, res, sn, pred, tuple(notes), se, obs)
 
 
 def contribution_matrix(analyses: list[ResponseAnalysis]) -> pd.DataFrame:

@@ -35,6 +35,7 @@ BOOT_CHANNELS = tuple(f"{b}_{a}" for b in BOOTS for a in "xyz")
 _NAMES = tuple(name for name, _ in CHANNELS)
 _COL = {name: k for k, name in enumerate(_NAMES)}
 STICK_SPEED_M_S = 1e-3  # a boot sliding slower than this (in its plane) is sticking
+_MIN_BATCHES = 10  # batch_means' default: fewer batches give no standard error
 
 
 @dataclass(frozen=True, slots=True)
@@ -311,8 +312,11 @@ def _fixed_step(model, y0, s: SimSettings) -> tuple[NDArray, NDArray, int, bool 
                 break
             if st.t >= s.cap_s:
                 break
-            length = st.t - s.discard_s
-            need = length * (worst / s.target_rel_se) ** 2 * 1.1  # SE ∝ 1/√T
+            length = st.t - tail - s.discard_s
+            if math.isfinite(worst):
+                need = length * (worst / s.target_rel_se) ** 2 * 1.1  # SE ∝ 1/√T
+            else:  # too short for batch means: first reach their minimum number of batches
+                need = (_MIN_BATCHES + 1) * s.batch_s
             st.advance(min(s.cap_s, s.discard_s + max(need, length + 2 * s.batch_s)) + tail)
     n_keep = round((st.t - tail) * s.fs_out_hz)
     first = round(s.discard_s * s.fs_out_hz)

@@ -1,0 +1,87 @@
+"""One run end to end: streamed decimation, extension to a target standard error, and the
+standard errors themselves against the scatter of seeded replicates."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from shearer_doe.dynamics import SimSettings, simulate, with_overrides
+from shearer_doe.dynamics.simulate import BOOT_CHANNELS, _Decimator
+from shearer_doe.io.model_files import read_parameters
+
+ROOT = Path(__file__).resolve().parents[2]
+PROTOTYPE = read_parameters(ROOT / "model" / "mg500-1130-1to10.toml")
+
+
+def test_streamed_decimation_equals_scipy_decimate():
+    """Fed in uneven pieces, the decimator gives scipy.signal.decimate's zero-phase FIR output
+    (away from the edges, where decimate pads differently)."""
+    rng = np.random.default_rng(0)
+    x = rng.standard_normal((20_000, 3))
+    dec = _Decimator(4, 3)
+    out = []
+    for lo, hi in ((0, 777), (777, 5000), (5000, 5001), (5001, 20_000)):
+        dec.feed(x[lo:hi])
+        out.append(dec.take())
+    got = np.concatenate(out)
+    ref = signal.decimate(x, 4, ftype="fir", zero_phase=True, axis=0)
+    np.testing.assert_allclose(got[50:4900], ref[50:4900], atol=1e-12)
+
+
+def test_a_longer_run_begins_as_the_shorter_one_does():
+    """Same seed, 2 s and 4 s: the first second and a half are identical (the excitation and
+    the rail extend, and the record is streamed), so extending a run continues it."""
+    short = simulate(PROTOTYPE, SimSettings(duration_s=2.0, discard_s=0.5), seed=11)
+    long = simulate(PROTOTYPE, SimSettings(duration_s=4.0, discard_s=0.5), seed=11)
+    n = int(1.5 * short.fs_hz)
+    for name in ("front_guide_y", "rear_flat_z", "mesh_front", "body_y"):
+        np.testing.assert_array_equal(long.channels[name][:n], short.channels[name][:n])
+
+
+def test_a_run_is_extended_until_its_boot_rms_meet_the_target():
+    """``target_rel_se``: the run goes on from where it stopped until every boot RMS has a
+    relative standard error below the target, and says so; with a cap too short it stops at
+    the cap and says that instead."""
+    s = SimSettings(duration_s=4.0, discard_s=1.0, target_rel_se=0.03, max_duration_s=30.0)
+    r = simulate(PROTOTYPE, s, seed=2)
+    assert r.converged is True and 12.0 <= r.duration_s < 30.0
+    for n in BOOT_CHANNELS:
+        x = r.channels[n]
+        assert r.standard_errors[n] / x.std() <= 0.03
+    capped = SimSettings(duration_s=4.0, discard_s=1.0, target_rel_se=0.001, max_duration_s=13.0)
+    r2 = simulate(PROTOTYPE, capped, seed=2)
+    assert r2.converged is False and "not met" in r2.message
+    assert r2.duration_s == pytest.approx(13.0, abs=0.01)
+    np.testing.assert_array_equal(
+        r2.channels["front_guide_y"][:20_000], r.channels["front_guide_y"][:20_000]
+    )
+
+
+@pytest.mark.slow
+def test_seeded_replicates_scatter_as_their_standard_errors_say():
+    """Issue #9's acceptance: at the 1:10 defaults, 4 seeded replicates x 20 s agree within a
+    few per cent, the two halves of each record agree within a few per cent, and the scatter
+    across replicates is what the batch-means standard errors predict."""
+    s = SimSettings(duration_s=21.0, discard_s=1.0)
+    runs = [simulate(PROTOTYPE, s, seed=k) for k in range(4)]
+    for n in BOOT_CHANNELS:
+        rms = np.array([r.channels[n].std() for r in runs])
+        se = np.array([r.standard_errors[n] for r in runs])
+        assert rms.std(ddof=1) / rms.mean() < 0.05
+        assert rms.std(ddof=1) < 4 * se.mean()  # consistent with the standard errors
+        for r in runs:
+            x = r.channels[n]
+            h = x.size // 2
+            assert abs(x[:h].std() - x[h:].std()) / x.std() < 0.06
+
+
+def test_walking_only_is_quiet_and_every_channel_is_finite():
+    p = with_overrides(
+        PROTOTYPE, {"excitation.front_drum_load_scale": 0.0, "excitation.rear_drum_load_scale": 0.0}
+    )
+    r = simulate(p, SimSettings(duration_s=2.0, discard_s=0.5), seed=1)
+    loud = simulate(PROTOTYPE, SimSettings(duration_s=2.0, discard_s=0.5), seed=1)
+    assert all(np.all(np.isfinite(v)) for v in r.channels.values())
+    assert r.channels["front_guide_y"].std() < 0.5 * loud.channels["front_guide_y"].std()
