@@ -82,27 +82,29 @@ def backlash(delta_m, half_backlash_m):
     return np.vectorize(lambda d: dead_zone(d, half_backlash_m))(np.asarray(delta_m, float))
 
 
-def mesh_stiffness_n_per_m(x_m, *, pitch_m, single_pair_n_per_m, contact_ratio, harmonics=8):
-    """Time-varying pin-rack mesh stiffness as a function of the travelled distance x.
+def mesh_stiffness_n_per_m(x_m, *, pitch_m, single_pair_n_per_m, contact_ratio, transition=0.1):
+    """Pin-rack mesh stiffness as a function of the position x along the rack.
 
     k = k₁ for (2 - ε) of each pitch and 2 k₁ for (ε - 1) of it (single and double pair
-    contact), smoothed by a Fourier series of ``harmonics`` terms; periodic in the pin pitch
-    with mean ε k₁ (:func:`shearer_doe.dynamics.laws.mesh_stiffness`).
+    contact), with linear ramps over ``transition`` of a pitch where a pair enters or leaves
+    mesh; periodic in the pin pitch with mean ε k₁ (:func:`shearer_doe.dynamics.laws.
+    mesh_stiffness`).
     """
     eps = contact_ratio
     if not 1 <= eps <= 2:
         raise InvalidParameterError(f"`contact_ratio` must be in [1, 2]; got {eps!r}.")
     phase = 2 * np.pi * np.asarray(x_m, dtype=float) / pitch_m
     return np.vectorize(
-        lambda ph: mesh_stiffness(float(single_pair_n_per_m), float(eps), int(harmonics), ph)
+        lambda ph: mesh_stiffness(float(single_pair_n_per_m), float(eps), float(transition), ph)
     )(phase)
 
 
 def three_body_mu(params) -> tuple[float, float]:
     """Static and kinetic friction coefficients of the boot-rail gap with coal powder.
 
-    μ_3b = (1 - φ_p) μ_2b + φ_p μ_p: the dry two-body value (ploughing included) on the
-    metal share and the coal-layer shear on the powder share φ_p = φ_max s(d/σ)
+    μ_3b = (1 - φ_p) μ_2b + φ_p μ_p: the dry two-body value (``friction.mu_coulomb``, and
+    ``friction.mu_static`` in proportion) on the metal share and the coal-layer shear on the
+    powder share φ_p = φ_max s(d/σ)
     [1 - exp(-κ V_valley)], composite roughness σ = 1.25 √2 Ra, valley volume ∝ σ (so μ falls
     as the surfaces get rougher); rolling particles (d ≫ σ) lower μ_p; moisture raises μ_p
     (``../shared/docs/model.md`` §2.3, a reconstruction [R]). With no powder the two-body

@@ -83,8 +83,10 @@ def drum_mean_forces(p: dict) -> NDArray:
 
 @njit(cache=True, nogil=True)
 def _pick_sum(n, dt, omega, n_picks, arc, phase0, strengths):
-    """Σ over engaged picks of strength × sin(π φ/arc) at t = k dt, k < n."""
-    out = np.zeros(n)
+    """Sums over the engaged picks at t = k dt, k < n, of strength × sin(π φ/arc) (the chip
+    profile), and of the same times cos and sin of the pick's angle from the arc's middle
+    (each pick's force turns with it around the drum): (3, n)."""
+    out = np.zeros((3, n))
     two_pi = 2.0 * math.pi
     spacing = two_pi / n_picks
     for k in range(n):
@@ -94,7 +96,10 @@ def _pick_sum(n, dt, omega, n_picks, arc, phase0, strengths):
             rev = int(math.floor(ang / two_pi))  # noqa: RUF046 (numba typing)
             phi = ang - rev * two_pi
             if phi < arc:
-                out[k] += strengths[rev % strengths.shape[0], j] * math.sin(math.pi * phi / arc)
+                f = strengths[rev % strengths.shape[0], j] * math.sin(math.pi * phi / arc)
+                out[0, k] += f
+                out[1, k] += f * math.cos(phi - 0.5 * arc)
+                out[2, k] += f * math.sin(phi - 0.5 * arc)
     return out
 
 
@@ -133,17 +138,28 @@ def _drums(p: dict, duration_s: float, rng: dict) -> LoadSeries:
     omega = e["drum_speed_rpm"] * 2 * math.pi / 60
     arc = math.radians(e["engagement_arc_deg"])
     n_rev = math.ceil(duration_s * e["drum_speed_rpm"] / 60) + 2
-    # the mean of the engaged-pick sum at unit strength: N_p / 2π ∫_0^arc sin(π φ/arc) dφ
-    mean_sum = n_picks / (2 * math.pi) * 2 * arc / math.pi
+    # means of the engaged-pick sums at unit strength: N_p / 2π ∫_0^arc sin(π φ/arc) dφ, and
+    # of its component along the mean direction, N_p / 2π ∫ sin(π φ/arc) cos(φ − arc/2) dφ
+    grid = (np.arange(20_000) + 0.5) / 20_000 * arc
+    chip = np.sin(np.pi * grid / arc)
+    mean_sum = n_picks / (2 * math.pi) * np.sum(chip) * arc / grid.size
+    mean_along = n_picks / (2 * math.pi) * np.sum(chip * np.cos(grid - arc / 2)) * arc / grid.size
     forces = np.empty((2, n, 3))
     phases = rng["phase"].uniform(0, 2 * math.pi, 2)
     for d, side in enumerate(("front", "rear")):
         draws = rng[f"strength_{side}"].standard_normal((n_rev, n_picks))
         strengths = np.clip(1 + e["coal_strength_cov"] * draws, 0.2, None)
-        s = _pick_sum(n, dt, omega, n_picks, arc, phases[d], strengths)
-        xi = _ou(n, dt, 60 / e["drum_speed_rpm"], rng[f"resistance_{side}"])
+        s, s_along, s_across = _pick_sum(n, dt, omega, n_picks, arc, phases[d], strengths)
+        tau = e["fluctuation_correlation_rev"] * 60 / e["drum_speed_rpm"]
+        xi = _ou(n, dt, tau, rng[f"resistance_{side}"])
         resistance = np.clip(1 + e["fluctuation"] * xi, 0.0, None)
-        forces[d] = (resistance * s / mean_sum)[:, None] * mean[d][None, :]
+        # in the drum's plane (x, y) each pick's force turns with its angle around the mean
+        # direction; across it (z) the force follows the picks' sum
+        fx, fy, fz = mean[d]
+        along, across = resistance * s_along / mean_along, resistance * s_across / mean_along
+        forces[d, :, 0] = fx * along - fy * across
+        forces[d, :, 1] = fy * along + fx * across
+        forces[d, :, 2] = fz * resistance * s / mean_sum
     return LoadSeries(dt, forces)
 
 
@@ -197,7 +213,8 @@ def load_series(p: dict, duration_s: float, rng: dict) -> LoadSeries:
 
 def _profile(n: int, angle_deg: float, pan_m: float, x: NDArray, half: float, rng) -> NDArray:
     """Piecewise-linear profile with random joint angles, through 0 at both boot positions."""
-    slopes = np.tan(math.radians(angle_deg) * rng.standard_normal(n - 1))
+    # independent pan slopes of rms θ/√2 make joint angles (their differences) of rms θ
+    slopes = np.tan(math.radians(angle_deg) / math.sqrt(2) * rng.standard_normal(n - 1))
     y = np.concatenate([[0.0], np.cumsum(slopes * pan_m)])
     y_f, y_r = np.interp(half, x, y), np.interp(-half, x, y)
     return y - ((y_f + y_r) / 2 + (y_f - y_r) / (2 * half) * x)

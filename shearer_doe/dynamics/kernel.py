@@ -25,9 +25,10 @@ from numpy.typing import NDArray
 from shearer_doe.dynamics.laws import (
     FrictionParams,
     dead_zone,
-    engagement,
+    engaged,
     friction_2d,
     mesh_stiffness,
+    one_sided,
     point_contact,
     profile_height,
     rack_frame,
@@ -94,10 +95,14 @@ class BootParams(NamedTuple):
     guide_b: float
     flat_a: float
     flat_b: float
-    guide_k_pin: float  # N m/rad, pitch spring between boot and body (seized pin: stiff)
+    guide_k_pin: float  # N m/rad, pitch stop between boot and body (beyond the play)
     guide_c_pin: float  # N m s/rad
     flat_k_pin: float
     flat_c_pin: float
+    guide_play: float  # rad, free turn of a guiding boot on its shaft (0: seized)
+    flat_play: float  # rad
+    flank_h: float  # m, height of the guiding boot's flank faces
+    k_flank: float  # N/m, flank contact in series with the conveyor's lateral stiffness
 
 
 class DriveParams(NamedTuple):
@@ -112,7 +117,7 @@ class DriveParams(NamedTuple):
     pin_pitch: float  # m
     k_pair: float  # N/m, one pair in mesh
     contact_ratio: float
-    harmonics: int
+    transition: float  # fraction of a pin pitch over which a pair enters or leaves mesh
     backlash: float  # m, half backlash
     zeta: float  # mesh damping ratio
     wheel_mass: float  # kg
@@ -135,6 +140,9 @@ class Geometry(NamedTuple):
     rail_lateral: NDArray  # (n,) lateral deviation of the rack, m
     boot_lateral: NDArray  # (4,) lateral rack position at each boot, m
     wheel_s0: NDArray  # (2,) each wheel's arc position on the rack at rest, m
+    rail_rot: NDArray  # (4, 3) the rail under each boot turned against the body by the working
+    # condition (roll about x, yaw about y, pitch about z), rad
+    pivot: NDArray  # (4,) height of each boot's pivot (shaft or pin) above its face centre, m
 
 
 class KernelModel(NamedTuple):
@@ -177,49 +185,122 @@ def _on_body(out, px, py, pz, fx, fy, fz):
 
 
 @njit(**_JIT)
-def _top_face(i, y, m, xb, yb, pitch, ddot):
-    """Top-face contact of boot ``i``: (F N, F_x N, m_x N m, m_z N m).
+def _rail_face(i, y, m, xf, yf, pitch, sign, clearance, vfx, vfy):
+    """A Winkler face of boot ``i`` on the rail: (N N, F_x N, m_x N m, m_z N m).
 
-    The Winkler face a x b on the rail under it (model.md §2.1): where the face spans a pan
-    joint it is cut at the joint and each part meets its own pan, so a boot crossing a joint
-    rocks over it instead of jumping. The penetration over each part is a plane: rail minus
-    face, tilted along x by the pan's slope minus the boot's pitch and across z by the body's
-    roll. F_x is the rail's slope pushing back (the force is normal to each pan), m_x the roll
-    moment on the body, m_z the pitch moment on the boot, all from the pressure.
+    ``sign = +1``: the boot's top face on the rail top (the rail pushes it up); ``-1``: its
+    hook under the rack's flange, with ``clearance`` (the rack pushes it down). The face a x b
+    lies on the rail under it (model.md §2.1): where it spans a pan joint it is cut at the
+    joint and each part meets its own pan, so a boot crossing a joint rocks over it. Over each
+    part the penetration is a plane, tilted along x by the pan's slope plus the condition's
+    bend minus the boot's pitch, and across z by the body's roll minus the rail's twist.
+    N is the normal force, F_x its component along the face from the pans' slopes (exact over
+    the parts), m_x the roll moment on the body, m_z the pitch moment about the face centre.
+    The damping χ δ̇ is that of the penetration at the centre of pressure, so it is
+    dissipative whatever the face does.
     """
     b, g = m.boot, m.geom
     x0, dx, top = g.rail_x0, g.rail_dx, g.rail_top
+    bend, twist = g.rail_rot[i, 2], g.rail_rot[i, 0]
+    roll = y[Q_PHI] - twist
+    j = Q_BOOTS + BOOT_DOF * i
     if not b.winkler:
-        rail, slope = profile_height(x0, dx, top, xb)
-        f, _ = point_contact(rail - yb, ddot, b.k_vertical, b.chi, b.exponent)
-        return f, -f * slope, 0.0, 0.0
+        rail, slope = profile_height(x0, dx, top, xf)
+        f, _ = point_contact(
+            sign * (rail - yf) - clearance,
+            sign * (slope * vfx - vfy),
+            b.k_vertical,
+            b.chi,
+            b.exponent,
+        )
+        return f, -sign * f * slope, 0.0, 0.0
     a, w = (b.guide_a, b.guide_b) if i < 2 else (b.flat_a, b.flat_b)
-    lo, hi = xb - 0.5 * a, xb + 0.5 * a
+    lo, hi = xf - 0.5 * a, xf + 0.5 * a
     k_lo, k_hi = segment(x0, dx, top.size, lo), segment(x0, dx, top.size, hi)
     i0 = i_xi = i_eta = i_sl = 0.0
+    slope_c = 0.0
     for k in range(k_lo, k_hi + 1):
         p_lo = lo if k == k_lo else x0 + k * dx
         p_hi = hi if k == k_hi else x0 + (k + 1) * dx
         if p_hi <= p_lo:
             continue
         slope = (top[k + 1] - top[k]) / dx
+        if p_lo <= xf <= p_hi:
+            slope_c = slope
         xc = 0.5 * (p_lo + p_hi)
-        d0 = top[k] + slope * (xc - (x0 + k * dx)) - (yb + pitch * (xc - xb))
-        j0, j_xi, j_eta, _ = face_integrals(p_hi - p_lo, w, d0, slope - pitch, y[Q_PHI])
+        rail = top[k] + slope * (xc - (x0 + k * dx)) + bend * (xc - xf)
+        d0 = sign * (rail - (yf + pitch * (xc - xf))) - clearance
+        j0, j_xi, j_eta, _ = face_integrals(
+            p_hi - p_lo, w, d0, sign * (slope + bend - pitch), sign * roll
+        )
         i0 += j0
-        i_xi += j_xi + (xc - xb) * j0
+        i_xi += j_xi + (xc - xf) * j0
         i_eta += j_eta
         i_sl += slope * j0
-    fac = 1.0 + b.chi * ddot
-    if i0 <= 0.0 or fac <= 0.0:
+    if i0 <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    # rate of the penetration at the centre of pressure (ξ_c, η_c) = (i_xi, i_eta) / i0
+    rate = sign * (slope_c * vfx - vfy - y[V0 + j + 3] * i_xi / i0 + y[V0 + Q_PHI] * i_eta / i0)
+    fac = 1.0 + b.chi * rate
+    if fac <= 0.0:
         return 0.0, 0.0, 0.0, 0.0
     kw = b.k_vertical / (a * w) * fac
-    return kw * i0, -kw * i_sl, -kw * i_eta, kw * i_xi
+    return kw * i0, -sign * kw * i_sl, -sign * kw * i_eta, sign * kw * i_xi
+
+
+@njit(**_JIT)
+def _flank(i, y, m, sign, gap, tilt_x, tilt_y, rate0):
+    """One flank face of guiding boot ``i`` on the rack: (N N, m_y N m, m_x N m).
+
+    ``sign = +1``: the goaf-side flank (closes as the boot moves toward the goaf, +z),
+    ``-1``: the face side. A Winkler face a x h (along x and y) whose modulus holds the flank
+    contact in series with the conveyor's lateral stiffness (model.md §8: beyond the
+    clearance the rigid body pushes the pans sideways). ``gap`` = z_face − z_rack,
+    ``tilt_x`` the relative yaw of boot and rack (oblique cutting's horizontal bend, the
+    rack's lateral profile, the body's yaw), ``tilt_y`` their relative roll: a boot yawed on
+    its rack touches the goaf flank at one end and the face flank at the other (the twist),
+    as line contacts. m_y and m_x are the moments of the pressure on the body (the boot cannot
+    yaw or roll on its shaft); the damping acts at the centre of pressure.
+    """
+    b = m.boot
+    a, h = b.guide_a, b.flank_h
+    i0, i_xi, i_zeta, _ = face_integrals(
+        a, h, sign * gap - b.clearance_lateral, sign * tilt_x, sign * tilt_y
+    )
+    if i0 <= 0.0:
+        return 0.0, 0.0, 0.0
+    rate = sign * (rate0 - y[V0 + Q_PHI + 1] * i_xi / i0 + y[V0 + Q_PHI] * i_zeta / i0)
+    fac = 1.0 + b.chi * rate
+    if fac <= 0.0:
+        return 0.0, 0.0, 0.0
+    kw = b.k_flank / (a * h) * fac
+    return kw * i0, sign * kw * i_xi, -sign * kw * i_zeta
+
+
+@njit(**_JIT)
+def _pin_torque(i, y, m, pitch, vpitch):
+    """Pitch torque of boot ``i``'s pin or shaft on the boot (its reaction on the body): free
+    within the play, a stop beyond it (a seized pin has no play), damped."""
+    b = m.boot
+    if i < 2:
+        k, c, play = b.guide_k_pin, b.guide_c_pin, b.guide_play
+    else:
+        k, c, play = b.flat_k_pin, b.flat_c_pin, b.flat_play
+    return k * dead_zone(y[Q_PHI + 2] - pitch, play) + c * (y[V0 + Q_PHI + 2] - vpitch)
 
 
 @njit(**_JIT)
 def _boot(i, y, m, out, diag):
-    """Connection, pin, contacts and friction of boot ``i``; its reactions on the body."""
+    """Connection, pin, contacts and friction of boot ``i``; its reactions on the body.
+
+    The boot's coordinates are those of its pivot (the wheel shaft of a guiding boot, the pin
+    of a flat one), ``h_p`` above the centre of its sliding face; the face follows the boot's
+    pitch and the body's roll. The contact and friction forces are found in the rail's own
+    axes (normal and tangents of the pan under the face) and turned into the ground frame by
+    the rail's small rotation against it: the pans' slopes plus the working condition's bend,
+    twist and yaw. Forces at the face act h_p below the pivot: on the boot's pitch (a boot
+    dragged by its pin noses down) and on the body's roll.
+    """
     b, g = m.boot, m.geom
     px, py, pz = g.boots[i, 0], g.boots[i, 1], g.boots[i, 2]
     ax, ay, az, adx, ady, adz = _attach(y, px, py, pz)
@@ -230,41 +311,54 @@ def _boot(i, y, m, out, diag):
     fcy = b.k_conn * (ay - rby) + b.c_conn * (ady - vby)
     fcz = b.k_conn * (az - rbz) + b.c_conn * (adz - vbz)
     _on_body(out, px, py, pz, -fcx, -fcy, -fcz)
-    k_pin, c_pin = (b.guide_k_pin, b.guide_c_pin) if i < 2 else (b.flat_k_pin, b.flat_c_pin)
-    t_pin = k_pin * (y[Q_PHI + 2] - pitch) + c_pin * (y[V0 + Q_PHI + 2] - y[V0 + j + 3])
+    t_pin = _pin_torque(i, y, m, pitch, y[V0 + j + 3])
     out[V0 + Q_PHI + 2] -= t_pin
-    top, slope = profile_height(g.rail_x0, g.rail_dx, g.rail_top, rbx)
-    n_top, fx_top, m_x, m_z = _top_face(i, y, m, rbx, rby, pitch, slope * vbx - vby)
-    out[V0 + Q_PHI] += m_x  # the boots follow the body in roll
-    n_hook = n_goaf = n_face = fx_side = 0.0
-    if i < 2:  # guiding boot: hook underside and both flanks of the rack, with clearance
-        n_hook, _ = point_contact(
-            rby - top - b.clearance_vertical, vby - slope * vbx, b.k_vertical, b.chi, b.exponent
+    hp = g.pivot[i]  # the face centre, below the pivot
+    xf, yf, zf = rbx + hp * pitch, rby - hp, rbz - hp * y[Q_PHI]
+    vfx, vfy = vbx + hp * y[V0 + j + 3], vby
+    vfz = vbz - hp * y[V0 + Q_PHI]
+    twist, yaw, bend = g.rail_rot[i, 0], g.rail_rot[i, 1], g.rail_rot[i, 2]
+    slope = profile_height(g.rail_x0, g.rail_dx, g.rail_top, xf)[1]
+    n_top, fx_top, mx_top, mz_top = _rail_face(i, y, m, xf, yf, pitch, 1.0, 0.0, vfx, vfy)
+    n_hook = n_goaf = n_face = fx_hook = mx_hook = mz_hook = m_y = mx_side = zs = 0.0
+    if i < 2:  # guiding boot: hook under the rack's flange, the rack's two flanks
+        n_hook, fx_hook, mx_hook, mz_hook = _rail_face(
+            i, y, m, xf, yf, pitch, -1.0, b.clearance_vertical, vfx, vfy
         )
-        zr, zs = profile_height(g.rail_x0, g.rail_dx, g.rail_lateral, rbx)
-        zr += g.boot_lateral[i]
-        n_goaf, _ = point_contact(
-            rbz - zr - b.clearance_lateral, vbz - zs * vbx, b.k_lateral, b.chi, b.exponent
-        )
-        n_face, _ = point_contact(
-            zr - rbz - b.clearance_lateral, zs * vbx - vbz, b.k_lateral, b.chi, b.exponent
-        )
-        fx_side = n_hook * slope + (n_goaf - n_face) * zs  # each normal to its rail face
+        zr, zs = profile_height(g.rail_x0, g.rail_dx, g.rail_lateral, xf)
+        gap = zf - g.boot_lateral[i] - zr
+        tilt_x, tilt_y = yaw - zs - y[Q_PHI + 1], y[Q_PHI] - twist
+        rate0 = vfz - zs * vfx
+        n_goaf, my_g, mx_g = _flank(i, y, m, 1.0, gap, tilt_x, tilt_y, rate0)
+        n_face, my_f, mx_f = _flank(i, y, m, -1.0, gap, tilt_x, tilt_y, rate0)
+        m_y, mx_side = my_g + my_f, mx_g + mx_f
     zi = Z_TOP + 2 * i  # horizontal faces slide along x and across z
-    fxa, fza, zdx, zdz = friction_2d(m.friction, vbx, vbz, n_top + n_hook, y[zi], y[zi + 1])
+    fxa, fza, zdx, zdz = friction_2d(m.friction, vfx, vfz, n_top + n_hook, y[zi], y[zi + 1])
     out[zi], out[zi + 1] = zdx, zdz
     fxb = fyb = 0.0
     if i < 2:  # the flanks slide along x and y
-        zf = Z_FLANK + 2 * i
-        fxb, fyb, zdx, zdy = friction_2d(m.friction, vbx, vby, n_goaf + n_face, y[zf], y[zf + 1])
-        out[zf], out[zf + 1] = zdx, zdy
-    out[V0 + j] += fcx + fx_top + fx_side + fxa + fxb
-    out[V0 + j + 1] += fcy + n_top - n_hook + fyb + fxa * slope  # friction along the pan
-    out[V0 + j + 2] += fcz + n_face - n_goaf + fza
-    out[V0 + j + 3] += m_z + t_pin
+        zfl = Z_FLANK + 2 * i
+        fxb, fyb, zdx, zdy = friction_2d(m.friction, vfx, vfy, n_goaf + n_face, y[zfl], y[zfl + 1])
+        out[zfl], out[zfl + 1] = zdx, zdy
+    # in the rail's axes (along, normal, across), turned by its rotation r against the ground
+    # frame: F + r x F, r = (twist, yaw - lateral slope, slope + bend); the top face's and the
+    # hook's slope forces are exact over their parts (fx_top, fx_hook)
+    fx_r = fxa + fxb
+    fy_r = n_top - n_hook + fyb
+    fz_r = n_face - n_goaf + fza
+    r_x, r_y, r_z = twist, yaw - zs, slope + bend
+    fx = fx_r + r_y * fz_r - r_z * fyb + fx_top + fx_hook - bend * (n_top - n_hook)
+    fy = fy_r + r_z * fx_r - r_x * fz_r
+    fz = fz_r + r_x * fy_r - r_y * fx_r
+    out[V0 + j] += fcx + fx
+    out[V0 + j + 1] += fcy + fy
+    out[V0 + j + 2] += fcz + fz
+    out[V0 + j + 3] += mz_top + mz_hook + hp * fx + t_pin
+    out[V0 + Q_PHI] += mx_top + mx_hook + mx_side - hp * fz  # boots follow the body in roll
+    out[V0 + Q_PHI + 1] += m_y  # and in yaw
     diag[D_NORMAL + i] = n_top + n_hook + n_goaf + n_face
     diag[D_TOP + i] = n_top
-    diag[D_FRIC_X + i] = fxa + fxb
+    diag[D_FRIC_X + i] = fx_r
     diag[D_FRIC_Z + i] = fza
     if i < 2:
         diag[D_HOOK + i], diag[D_GOAF + i], diag[D_FACE + i] = n_hook, n_goaf, n_face
@@ -273,46 +367,58 @@ def _boot(i, y, m, out, diag):
 
 @njit(**_JIT)
 def _wheel(jw, y, m, out, diag, torque):
-    """Bearing, pin-rack mesh and drive torque of wheel ``jw``; reactions on the body.
+    """Bearing, pin-rack mesh and drive torque of wheel ``jw``; reactions on its guiding boot
+    (whose shaft carries it, model.md §1.1) and on the body (the gearbox).
 
-    The mesh deflection along the line of action is measured in the rack's local frame
-    (:func:`~shearer_doe.dynamics.laws.rack_frame`): δ = (r_p θ − s − e_p(s)) cos α_p −
-    (e − r_p) sin α_p, s the wheel's travel along the rack, e its height above the pitch line.
-    The forces are −F ∂δ/∂q, so the mesh is conservative, and the wheel's travel along the
-    rail is exactly r_p θ at constant deflection. The drive's reaction torque acts on the body.
+    The mesh is measured in the rack's local frame (:func:`~shearer_doe.dynamics.laws.
+    rack_frame`): s the wheel's travel along the rack, e its height above the pitch line. Each
+    flank of a tooth has its own deflection along its line of action: driving, δ_d = (r_p θ −
+    s − e_p(s)) cos α_p − (e − r_p) sin α_p, and coasting, δ_c = (...) cos α_p + (e − r_p)
+    sin α_p, with the backlash between them; either flank pushes the wheel away from the
+    rack. The forces are −F ∂δ/∂q, so the mesh is conservative, and a wheel rolling at
+    constant deflection travels exactly r_p θ along the rail. The stiffness and the pitch error
+    follow the pins' absolute positions along the rack, so the two wheels mesh out of phase.
     """
     d, g = m.drive, m.geom
-    px, py, pz = g.wheels[jw, 0], g.wheels[jw, 1], g.wheels[jw, 2]
-    ax, ay, _, adx, ady, _ = _attach(y, px, py, pz)
+    jb = Q_BOOTS + BOOT_DOF * jw  # the guiding boot on the same shaft
     j = Q_WHEELS + 3 * jw
     x, yw, th = y[j], y[j + 1], y[j + 2]
     vx, vy, vth = y[V0 + j], y[V0 + j + 1], y[V0 + j + 2]
-    fwx = d.k_bearing * (ax - x) + d.c_bearing * (adx - vx)
-    fwy = d.k_bearing * (ay - yw) + d.c_bearing * (ady - vy)
-    _on_body(out, px, py, pz, -fwx, -fwy, 0.0)
+    fwx = d.k_bearing * (y[jb] - x) + d.c_bearing * (y[V0 + jb] - vx)
+    fwy = d.k_bearing * (y[jb + 1] - yw) + d.c_bearing * (y[V0 + jb + 1] - vy)
+    out[V0 + jb] -= fwx
+    out[V0 + jb + 1] -= fwy
     s, e, sx, sy, ex, ey = rack_frame(
         g.rail_x0, g.rail_dx, g.rail_top, g.rail_arc, d.pin_pitch, x, yw
     )
-    travel = s - g.wheel_s0[jw]
-    phase = 2.0 * math.pi * travel / d.pin_pitch
+    bend = g.rail_rot[jw, 2]  # the rack under the wheel turns with its guiding boot's rail
+    if bend != 0.0:
+        cb, sb = math.cos(bend), math.sin(bend)
+        sx, sy = cb * sx - sb * sy, sb * sx + cb * sy
+        ex, ey = cb * ex - sb * ey, sb * ex + cb * ey
+    phase = 2.0 * math.pi * s / d.pin_pitch  # the pins' absolute positions
     err = d.pitch_error * math.sin(phase)
     ds = 1.0 + d.pitch_error * 2.0 * math.pi / d.pin_pitch * math.cos(phase)  # d(s + err)/ds
     ca, sa = d.cos_alpha, d.sin_alpha
-    delta = (d.r_p * th - travel - err) * ca - (e - d.r_p) * sa
-    dx_ = -ds * sx * ca - ex * sa  # ∂δ/∂x, ∂δ/∂y
-    dy_ = -ds * sy * ca - ey * sa
-    ddot = d.r_p * vth * ca + dx_ * vx + dy_ * vy
-    km = mesh_stiffness(d.k_pair, d.contact_ratio, d.harmonics, phase)
+    base = (d.r_p * th - (s - g.wheel_s0[jw]) - err) * ca
+    lift = (e - d.r_p) * sa
+    bx, by = -ds * sx * ca, -ds * sy * ca  # ∂base/∂(x, y); ∂base/∂θ = r_p cos α_p
+    lx, ly = ex * sa, ey * sa  # ∂lift/∂(x, y)
+    km = mesh_stiffness(d.k_pair, d.contact_ratio, d.transition, phase)
     cm = 2.0 * d.zeta * math.sqrt(km * d.wheel_mass)
-    fm = km * dead_zone(delta, d.backlash) + cm * ddot * engagement(delta, d.backlash)
-    out[V0 + j] += fwx - fm * dx_
-    out[V0 + j + 1] += fwy - fm * dy_
-    diag[D_HAUL + jw] = -fm * dx_
-    diag[D_LIFT + jw] = -fm * dy_
-    out[V0 + j + 2] += torque - fm * d.r_p * ca
-    out[V0 + Q_PHI + 2] -= torque  # the drive train is mounted on the body
-    diag[D_MESH + jw] = fm
+    rate_b = d.r_p * ca * vth + bx * vx + by * vy
+    rate_l = lx * vx + ly * vy
+    b_ = d.backlash
+    f_d = km * one_sided(base - lift, b_) + cm * (rate_b - rate_l) * engaged(base - lift, b_)
+    f_c = -km * one_sided(-(base + lift), b_) + cm * (rate_b + rate_l) * engaged(-(base + lift), b_)
+    out[V0 + j] += fwx - f_d * (bx - lx) - f_c * (bx + lx)
+    out[V0 + j + 1] += fwy - f_d * (by - ly) - f_c * (by + ly)
+    out[V0 + j + 2] += torque - (f_d + f_c) * d.r_p * ca
+    out[V0 + Q_PHI + 2] += torque  # the gearbox on the body (θ turns clockwise, about −z)
+    diag[D_MESH + jw] = f_d + f_c
     diag[D_TORQUE + jw] = torque
+    diag[D_HAUL + jw] = -f_d * (bx - lx) - f_c * (bx + lx)
+    diag[D_LIFT + jw] = -f_d * (by - ly) - f_c * (by + ly)
 
 
 @njit(**_JIT)
@@ -321,13 +427,14 @@ def _drive_torque(y, d, ramp, ramp_angle):
 
     The two drives share the load equally (master-slave torque control of the two haulage
     inverters [R]): each applies k_t (Ω ∫s dt − θ̄) + c_t (Ω s − θ̄'), θ̄ the mean of the two
-    wheels' angles relative to the body (whose pitch carries the gearboxes), s(t) the start-up
-    ramp. A wheel that crosses a pan joint before the other (its travel shifts by r_p Δψ there)
-    then does not make the two fight through the drive.
+    wheels' angles relative to the body (whose pitch carries the gearboxes; θ turns clockwise,
+    about −z, so a body pitch φz adds to it), s(t) the start-up ramp. A wheel that crosses a
+    pan joint before the other (its travel shifts by r_p Δψ there) then does not make the two
+    fight through the drive.
     """
     jf, jr = Q_WHEELS + 2, Q_WHEELS + 5
-    th = 0.5 * (y[jf] + y[jr]) - y[Q_PHI + 2]
-    vth = 0.5 * (y[V0 + jf] + y[V0 + jr]) - y[V0 + Q_PHI + 2]
+    th = 0.5 * (y[jf] + y[jr]) + y[Q_PHI + 2]
+    vth = 0.5 * (y[V0 + jf] + y[V0 + jr]) + y[V0 + Q_PHI + 2]
     return d.k_drive * (d.omega * ramp_angle - th) + d.c_drive * (d.omega * ramp - vth)
 
 

@@ -13,8 +13,9 @@ trajectory-sensitive, so a run must be bit-for-bit the same whichever process co
   (``../shared/docs/model.md`` §2.2, §8).
 * :func:`point_contact`: compliant contact with clearance, F = K δⁿ (1 + χ δ̇), never adhesive
   (§2.1, Hunt-Crossley family).
-* :func:`dead_zone`, :func:`engagement`: the C¹ backlash of the pin-rack mesh (§2.4).
-* :func:`mesh_stiffness`: the single/double-pair mesh stiffness as a Fourier series (§2.4).
+* :func:`one_sided`, :func:`engaged`: one flank of the pin-rack mesh beyond its backlash,
+  C¹ (§2.4); :func:`dead_zone`: both sides of a gap (a pin's play).
+* :func:`mesh_stiffness`: the single/double-pair mesh stiffness, a trapezoid (§2.4).
 * :func:`start_ramp`: the smooth start-up of the drive and the loads.
 * :func:`profile_height`, :func:`rack_frame`: the piecewise-linear rail profile that the rack,
   the guiding-boot rail and the shovel plate share (§8: one profile).
@@ -33,9 +34,10 @@ __all__ = [
     "FrictionParams",
     "contact_chi",
     "dead_zone",
-    "engagement",
+    "engaged",
     "friction_2d",
     "mesh_stiffness",
+    "one_sided",
     "point_contact",
     "profile_height",
     "rack_frame",
@@ -162,31 +164,40 @@ def dead_zone(delta, b):
 
 
 @njit(**_JIT)
-def engagement(delta, b):
-    """Smooth 0 -> 1 gate of the mesh damping: ~0 inside the backlash, ~1 in contact."""
+def one_sided(delta, b):
+    """C¹ contact beyond a gap: softplus-smoothed δ − b for δ > b, 0 below (width b/20,
+    1e-12 m at least): one flank of the mesh across its half backlash b."""
     s = max(b / 20.0, 1e-12)
-    return 0.5 * (1.0 + math.tanh((abs(delta) - b) / s))
+    return s * _softplus((delta - b) / s)
 
 
 @njit(**_JIT)
-def mesh_stiffness(k1, contact_ratio, harmonics, phase):
+def engaged(delta, b):
+    """Smooth 0 -> 1 gate of one flank's damping: ~0 inside the backlash, ~1 in contact."""
+    s = max(b / 20.0, 1e-12)
+    return 0.5 * (1.0 + math.tanh((delta - b) / s))
+
+
+@njit(**_JIT)
+def mesh_stiffness(k1, contact_ratio, transition, phase):
     """Pin-rack mesh stiffness at mesh phase ``phase`` (rad, 2π per pin pitch), N/m.
 
-    k1 for (2 − ε) of each pitch and 2 k1 for (ε − 1) of it (single and double pair contact),
-    as its Fourier series truncated at ``harmonics`` terms (mean ε k1); cos(n φ) and
-    sin(n π (ε − 1)) by the Chebyshev recurrences.
+    k1 while one pair is in mesh and 2 k1 while two are, for (ε − 1) of each pitch (mean
+    ε k1); a pair enters and leaves mesh over ``transition`` of a pitch (a trapezoid, linear
+    ramps centred on the square wave's edges, so the mean is kept), evaluated exactly: no
+    truncated series, no Gibbs ringing.
     """
     duty = contact_ratio - 1.0
-    km = contact_ratio * k1
-    c1 = math.cos(phase)
-    cd = math.cos(math.pi * duty)
-    c_prev, c_n = 1.0, c1
-    s_prev, s_n = 0.0, math.sin(math.pi * duty)
-    for n in range(1, harmonics + 1):
-        km += k1 * 2.0 * s_n / (math.pi * n) * c_n
-        c_prev, c_n = c_n, 2.0 * c1 * c_n - c_prev
-        s_prev, s_n = s_n, 2.0 * cd * s_n - s_prev
-    return km
+    tau = min(transition, duty, 1.0 - duty)
+    u = phase / (2.0 * math.pi)
+    d = abs(u - math.floor(u + 0.5))  # distance from the double-contact centre, in pitches
+    if d <= 0.5 * (duty - tau):
+        w = 1.0
+    elif d >= 0.5 * (duty + tau):
+        w = 0.0
+    else:
+        w = (0.5 * (duty + tau) - d) / tau
+    return k1 * (1.0 + w)
 
 
 @njit(**_JIT)

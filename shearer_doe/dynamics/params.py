@@ -96,11 +96,34 @@ SCHEMA: dict[str, dict[str, Param]] = {
     "boot": {
         "guide_mass_kg": _pos(250.0, "kg", "E", "mass of one guiding boot"),
         "flat_mass_kg": _pos(200.0, "kg", "E", "mass of one flat boot"),
+        "flat_pin_height_m": _pos(
+            0.15, "m", "E", "height of the flat boot's pin above its sliding face"
+        ),
         "guide_pitch_inertia_kg_m2": _pos(
             5.2, "kg m^2", "E", "guiding boot's inertia about its shaft (m a^2 / 12)"
         ),
         "flat_pitch_inertia_kg_m2": _pos(
             2.7, "kg m^2", "E", "flat boot's inertia about its pin (m a^2 / 12)"
+        ),
+        "guide_pin_play_deg": _p(
+            10.0,
+            "deg",
+            "E",
+            "how far a guiding boot turns on its wheel shaft (pitch) before it stops: it sits "
+            "on the shaft like a bearing and the rack guides it (a seized shaft: none)",
+            0.0,
+            45.0,
+        ),
+        "flat_pin_play_deg": _p(
+            1.0,
+            "deg",
+            "E",
+            "how far a flat boot turns on its pin before its housing stops it (seized: none)",
+            0.0,
+            45.0,
+        ),
+        "guide_flank_height_m": _pos(
+            0.1, "m", "E", "height of the guiding boot's flank faces on the rack (y)"
         ),
         "free_pin_damping_fraction": _p(
             0.01,
@@ -203,13 +226,9 @@ SCHEMA: dict[str, dict[str, Param]] = {
         "particle_size_m": _pos(5.0e-5, "m", "E", "coal particle size d (does not scale)"),
         "moisture": _p(0.0, "-", "E", "moisture fraction of the powder", 0.0, 1.0),
         "roughness_ra_m": _pos(1.6e-6, "m", "E", "Ra of each surface (does not scale)"),
-        "mu_metal": _p(0.30, "-", "E", "asperity (steel-steel) friction", 0.0, 2.0),
         "mu_powder": _p(0.12, "-", "E", "coal-layer shear friction tau/p", 0.0, 2.0),
         "phi_max": _p(0.8, "-", "R", "largest load share the powder can take", 0.0, 1.0),
         "kappa": _nonneg(2.0, "-", "R", "gap-filling rate constant"),
-        "asperity_slope_rad": _p(
-            0.05, "rad", "R", "asperity slope for the ploughing term", 0.0, 1.5
-        ),
         "rolling_reduction": _p(
             0.3, "-", "R", "friction reduction by rolling particles d >> sigma", 0.0, 1.0
         ),
@@ -223,8 +242,15 @@ SCHEMA: dict[str, dict[str, Param]] = {
         "contact_ratio": _p(1.3, "-", "E", "mean number of pairs in mesh", 1.0, 2.0),
         "backlash_m": _nonneg(0.003, "m", "G", "half backlash b (2b = 6 mm, 2016 model)"),
         "damping_ratio": _p(0.05, "-", "E", "mesh damping ratio zeta_m", 0.0, 0.99),
-        "harmonics": _p(
-            8.0, "-", "R", "Fourier harmonics of the mesh stiffness", 0.0, 64.0, integer=True
+        "transition_fraction": _p(
+            0.1,
+            "-",
+            "R",
+            "fraction of a pin pitch over which a pair of teeth enters or leaves mesh (the "
+            "ramps of the trapezoidal mesh stiffness)",
+            0.0,
+            0.5,
+            open_lo=True,
         ),
         "wheel_mass_kg": _pos(450.0, "kg", "E", "drive wheel + shaft"),
         "wheel_inertia_kg_m2": _pos(15.0, "kg m^2", "E", "drive wheel polar inertia"),
@@ -262,9 +288,12 @@ SCHEMA: dict[str, dict[str, Param]] = {
             "-",
             "G",
             "K_D of R(t) = R0 (1 + K_D xi(t)): the drum-level fluctuation of the coal's "
-            "cutting resistance (xi: unit variance, correlated over one drum revolution)",
+            "cutting resistance (xi: unit variance, Ornstein-Uhlenbeck)",
             0.0,
             1.0,
+        ),
+        "fluctuation_correlation_rev": _pos(
+            1.0, "-", "R", "correlation time of xi(t), in drum revolutions"
         ),
         "picks": _p(42.0, "-", "E", "picks per drum", 1.0, 1000.0, integer=True),
         "engagement_arc_deg": _p(
@@ -280,8 +309,12 @@ SCHEMA: dict[str, dict[str, Param]] = {
             0.2, "-", "E", "coefficient of variation of one pick's cutting force", 0.0, 1.0
         ),
         "pan_length_m": _pos(1.5, "m", "E", "AFC pan length (rail joints)"),
-        "joint_angle_vertical_deg": _p(0.5, "deg", "E", "rms vertical pan-joint angle", 0.0, 10.0),
-        "joint_angle_lateral_deg": _p(0.2, "deg", "E", "rms lateral pan-joint angle", 0.0, 10.0),
+        "joint_angle_vertical_deg": _p(
+            0.5, "deg", "E", "rms vertical pan-joint angle (between neighbouring pans)", 0.0, 10.0
+        ),
+        "joint_angle_lateral_deg": _p(
+            0.2, "deg", "E", "rms lateral pan-joint angle (between neighbouring pans)", 0.0, 10.0
+        ),
     },
     "exciter": {
         "amplitude_weight_fraction": _nonneg(
@@ -302,13 +335,17 @@ SCHEMA: dict[str, dict[str, Param]] = {
             "the body bounce mode so that the response does not hinge on one resonance",
         ),
         "second_harmonic_ratio": _nonneg(
-            0.3, "-", "E", "amplitude of the second harmonic relative to the fundamental"
+            0.0, "-", "E", "amplitude of the second harmonic relative to the fundamental"
         ),
         "random_fraction": _nonneg(
             0.2, "-", "E", "rms of the band-limited random content relative to the amplitude"
         ),
         "random_band_hz": _pos(
-            50.0, "Hz", "E", "upper edge of the random content (full-scale equivalent)"
+            15.0,
+            "Hz",
+            "E",
+            "upper edge of the random content (full-scale equivalent), below the body's "
+            "first bounce and pitch modes",
         ),
     },
     "condition": {
@@ -316,6 +353,26 @@ SCHEMA: dict[str, dict[str, Param]] = {
         "roll_deg": _p(0.0, "deg", "T", "roll beta about x (侧倾)", -30.0, 30.0),
         "swing_deg": _p(
             0.0, "deg", "T", "swing gamma about y (oblique cutting, 斜切)", -30.0, 30.0
+        ),
+        "bend_fraction": _p(
+            1.0,
+            "-",
+            "R",
+            "how much of each condition angle the conveyor's orientation changes by across "
+            "the boot spacing (pitch: vertical bend, roll: twist, swing: horizontal bend), "
+            "so the pans under the front and rear boots turn by ±fraction·angle/2 against "
+            "the body; 0 = a uniform incline (gravity only)",
+            0.0,
+            2.0,
+        ),
+    },
+    "conveyor": {
+        "lateral_stiffness_n_per_m": _pos(
+            4.0e7,
+            "N/m",
+            "E",
+            "lateral stiffness of the conveyor under a guiding boot (an advancing jack, "
+            "E_oil A / L, model.md §8), in series with the boot's flank contact",
         ),
     },
     "operation": {

@@ -22,6 +22,7 @@ load in proportion to the normal forces.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -56,6 +57,13 @@ def _sagged(model: Model, y0: NDArray) -> NDArray:
     y[boots_y] -= boot_load / k_v
     y[1] -= quarter / k_c + float(np.mean(boot_load)) / k_v
     y[wheels_y] = y0[wheels_y] + (y[1] - y0[1])
+    g, b = model.kernel.geom, model.kernel.boot
+    for i in range(4):  # each boot turned to its rail as far as its pin lets it
+        x = y[boot_q(i)]
+        k = min(max(int((x - g.rail_x0) // g.rail_dx), 0), g.rail_top.size - 2)
+        slope = (g.rail_top[k + 1] - g.rail_top[k]) / g.rail_dx
+        play = b.guide_play if i < 2 else b.flat_play
+        y[boot_q(i) + 3] = float(np.clip(slope + g.rail_rot[i, 2], -play, play))
     return y
 
 
@@ -117,7 +125,36 @@ def static_state(model: Model, *, tol_n: float = 1e-4) -> NDArray:
     ------
     SimulationError
         When no equilibrium within ``tol_n`` is found (e.g. the machine would slide away).
+
+    Notes
+    -----
+    With free pins the statics are solved twice: first with every boot held at the body's
+    pitch (unique), then released. Should the released solve not converge (a boot balanced
+    on a pan-joint ridge), the held state is returned and the boot settles onto one pan
+    during the start-up transient, which ``discard_s`` cuts.
     """
+    b = model.kernel.boot
+    start = None
+    if b.guide_play > 0 or b.flat_play > 0:  # a free boot balanced on a pan-joint ridge has
+        # no unique pitch, and the solver can wander: solve with the pins held first
+        held = replace(
+            model, kernel=model.kernel._replace(boot=b._replace(guide_play=0.0, flat_play=0.0))
+        )
+        try:
+            start = _static(held, None, tol_n)
+        except SimulationError:
+            start = None
+    try:
+        return _static(model, start, tol_n)
+    except SimulationError:
+        if start is None:
+            raise
+        # a boot balanced on a ridge may have no equilibrium the solver can reach: start
+        # from the pins held, and let it settle on one pan in the start-up transient
+        return start
+
+
+def _static(model: Model, start: NDArray | None, tol_n: float) -> NDArray:
     y0 = initial_state(model)
     weight = machine_mass_kg(model.p)
     weight *= float(np.linalg.norm(model.gravity)) or 1.0
@@ -144,7 +181,9 @@ def static_state(model: Model, *, tol_n: float = 1e-4) -> NDArray:
         return np.r_[gen / weight, _PENALTY * 1e3 * u[0]]
 
     u = np.r_[_sagged(model, y0)[:N_Q], 0.0]
-    if not bristles and model.gravity[0] != 0.0:  # no static friction: the drive holds it all
+    if start is not None:
+        u = np.r_[start[:N_Q], start[Z_TOP] if bristles else 0.0]
+    elif not bristles and model.gravity[0] != 0.0:  # no static friction: the drive holds it
         u = _engaged(model, u, 1.0)
     z_max = _bristle_limit(model) if bristles else np.inf
     sol = _solve(residual, u)

@@ -127,6 +127,12 @@ def scale_parameters(
     """
     r = ratios(length_ratio, law)
     c_l, c_m, c_t = r["length"], r["mass"], r["time"]
+    if params["boot"]["contact_exponent"] != 1.0:
+        raise InvalidParameterError(
+            "similarity scaling needs `boot.contact_exponent` = 1 (with another exponent the "
+            "point-contact stiffness is in N/m^n, which this table scales as N/m); got "
+            f"{params['boot']['contact_exponent']!r}."
+        )
     tree: dict[str, dict] = {}
     unscaled = []
     for sec, keys in params.items():

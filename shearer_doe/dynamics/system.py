@@ -56,10 +56,12 @@ __all__ = [
     "Model",
     "body_bounce",
     "build_model",
+    "condition_rotations",
     "forces",
     "gravity_vector",
     "initial_state",
     "machine_mass_kg",
+    "pivot_heights",
     "rhs_numpy",
 ]
 
@@ -109,32 +111,42 @@ def gravity_vector(p) -> NDArray:
     )
 
 
+def pivot_heights(p) -> NDArray:
+    """Height of each boot's pivot above the centre of its sliding face (4,), m: a guiding
+    boot turns on the drive wheel's shaft (r_p above the rail), a flat boot on its pin."""
+    r_p, h_pin = p["mesh"]["pitch_radius_m"], p["boot"]["flat_pin_height_m"]
+    return np.array([r_p, r_p, h_pin, h_pin])
+
+
 def _geometry(p: dict) -> tuple[NDArray, NDArray, NDArray]:
+    """Boot pivots, wheel centres and drum centres on the body (body frame, m). The rail top
+    is ``cg_height_m`` below the centre of gravity; a guiding boot and its drive wheel share
+    the wheel's shaft (model.md §1.1)."""
     b = p["body"]
     half, w, h = b["boot_spacing_m"] / 2, b["track_width_m"], b["cg_height_m"]
+    hp = pivot_heights(p)
     boots = np.array(
         [[half, -h, w / 2], [-half, -h, w / 2], [half, -h, -w / 2], [-half, -h, -w / 2]]
     )
-    r_p = p["mesh"]["pitch_radius_m"]
-    wheels = np.array([[half, -h + r_p, w / 2], [-half, -h + r_p, w / 2]])
+    boots[:, 1] += hp
+    wheels = boots[:2].copy()
     dx, dz = b["drum_longitudinal_m"], b["drum_lateral_m"]
     drums = np.array([[dx, 0.0, -dz], [-dx, 0.0, -dz]])
     return boots, wheels, drums
 
 
 def _masses(p: dict) -> NDArray:
-    """Generalised masses. The drive wheels have no lateral DOF: they move across the face
-    with the body, so their mass is added to the body's lateral mass and, at their lever
-    arm ±L/2, to its yaw inertia (the small roll coupling m_w r_y is left out)."""
+    """Generalised masses. A drive wheel has no lateral DOF: it moves across the face with
+    the guiding boot whose shaft carries it, so its mass is added to that boot's lateral
+    mass."""
     b, bt, m = p["body"], p["boot"], p["mesh"]
-    guide = [bt["guide_mass_kg"]] * 3 + [bt["guide_pitch_inertia_kg_m2"]]
+    guide = [bt["guide_mass_kg"], bt["guide_mass_kg"], bt["guide_mass_kg"] + m["wheel_mass_kg"]]
+    guide += [bt["guide_pitch_inertia_kg_m2"]]
     flat = [bt["flat_mass_kg"]] * 3 + [bt["flat_pitch_inertia_kg_m2"]]
-    wheels = 2 * m["wheel_mass_kg"]
-    yaw = b["inertia_y_kg_m2"] + wheels * (b["boot_spacing_m"] / 2) ** 2
     return np.concatenate(
         [
-            [b["mass_kg"], b["mass_kg"], b["mass_kg"] + wheels],
-            [b["inertia_x_kg_m2"], yaw, b["inertia_z_kg_m2"]],
+            [b["mass_kg"]] * 3,
+            [b["inertia_x_kg_m2"], b["inertia_y_kg_m2"], b["inertia_z_kg_m2"]],
             guide * 2,
             flat * 2,
             [m["wheel_mass_kg"], m["wheel_mass_kg"], m["wheel_inertia_kg_m2"]] * 2,
@@ -142,26 +154,19 @@ def _masses(p: dict) -> NDArray:
     )
 
 
-def _gravity_forces(masses: NDArray, g: NDArray, wheels: NDArray) -> NDArray:
-    """The weight as generalised forces. The drive wheels have no lateral DOF (their bearings
-    are stiff across the face): their lateral weight, and its moment, act on the body (whose
-    lateral mass already holds theirs, so it is added once, at the wheels)."""
+def _gravity_forces(masses: NDArray, g: NDArray) -> NDArray:
+    """The weight as generalised forces (a guiding boot's lateral mass holds its wheel's)."""
     boot = [g[0], g[1], g[2], 0.0]
-    gen = masses * np.concatenate([g, [0, 0, 0], boot * 4, [g[0], g[1], 0] * 2])
-    gen[2] = masses[0] * g[2]  # the body's own lateral weight; the wheels' follows
-    for j in range(2):
-        f_z = masses[Q_WHEELS + 3 * j] * g[2]
-        gen[2] += f_z
-        gen[3:6] += np.cross(wheels[j], [0.0, 0.0, f_z])
-    return gen
+    return masses * np.concatenate([g, [0, 0, 0], boot * 4, [g[0], g[1], 0] * 2])
 
 
 def body_bounce(p) -> tuple[float, float]:
-    """The body bounce mode on its four boots: (ω rad/s, body-mass) of the machine on the
-    connection and contact springs in series, the boots quasi-static [closed form]."""
+    """The body bounce mode on its four boots: (ω rad/s, body mass kg) of the body on the
+    connection and contact springs in series, the boots (and the wheels on the guiding boots'
+    shafts) quasi-static [closed form]."""
     bt = p["boot"]
     kc, kv = bt["connection_stiffness_n_per_m"], bt["contact_stiffness_vertical_n_per_m"]
-    mass = p["body"]["mass_kg"] + 2 * p["mesh"]["wheel_mass_kg"]  # the wheels ride along
+    mass = p["body"]["mass_kg"]
     return math.sqrt(4 * kc * kv / (kc + kv) / mass), mass
 
 
@@ -176,19 +181,19 @@ def _connection_damping(p: dict) -> float:
     return bt["connection_damping_ratio"] * 2 * mass * omega / (4 * stretch**2)
 
 
-def _pin(p: dict, kind: str, c_conn: float) -> tuple[float, float]:
-    """Pitch stiffness and damping of a boot's pin/shaft (N m/rad, N m s/rad) [R].
-
-    Seized: the connection's springs and dampers at the two ends of the face, ±a/2 apart
-    (k a²/2, c a²/2). Free: no stiffness (at 1:10 the weight presses a face by a few µm, so
-    any torque on the pin would lift an edge), ``boot.free_pin_damping_fraction`` of the
-    damping.
-    """
+def _pin(p: dict, kind: str, c_conn: float) -> tuple[float, float, float]:
+    """Pitch stop stiffness, damping and play of a boot's pin/shaft (N m/rad, N m s/rad, rad)
+    [R]. The stop is the connection's springs at the two ends of the face, ±a/2 apart
+    (k a²/2). Seized: no play, damped like the connection (c a²/2). Free: no stiffness within
+    ``boot.<kind>_pin_play_deg`` (at 1:10 the weight presses a face by a few µm, so any torque
+    on the pin would lift an edge), ``boot.free_pin_damping_fraction`` of the damping."""
     bt = p["boot"]
     lever = bt[f"{kind}_face_length_m"] ** 2 / 2
+    k = bt["connection_stiffness_n_per_m"] * lever
     if bt[f"{kind}_pin"] == "seized":
-        return bt["connection_stiffness_n_per_m"] * lever, c_conn * lever
-    return 0.0, bt["free_pin_damping_fraction"] * c_conn * lever
+        return k, c_conn * lever, 0.0
+    share = bt["free_pin_damping_fraction"]
+    return k, share * c_conn * lever, math.radians(bt[f"{kind}_pin_play_deg"])
 
 
 def _boot_params(p: dict) -> BootParams:
@@ -197,6 +202,12 @@ def _boot_params(p: dict) -> BootParams:
         CONTACT_DAMPING_CODES[bt["contact_damping"]], bt["restitution"], bt["impact_velocity_m_s"]
     )
     c_conn = _connection_damping(p)
+    g_k, g_c, g_play = _pin(p, "guide", c_conn)
+    f_k, f_c, f_play = _pin(p, "flat", c_conn)
+    k_lat, k_conv = (
+        bt["contact_stiffness_lateral_n_per_m"],
+        p["conveyor"]["lateral_stiffness_n_per_m"],
+    )
     return BootParams(
         bt["connection_stiffness_n_per_m"],
         c_conn,
@@ -211,8 +222,14 @@ def _boot_params(p: dict) -> BootParams:
         bt["guide_face_width_m"],
         bt["flat_face_length_m"],
         bt["flat_face_width_m"],
-        *_pin(p, "guide", c_conn),
-        *_pin(p, "flat", c_conn),
+        g_k,
+        g_c,
+        f_k,
+        f_c,
+        g_play,
+        f_play,
+        bt["guide_flank_height_m"],
+        k_lat * k_conv / (k_lat + k_conv),
     )
 
 
@@ -232,7 +249,7 @@ def _drive_params(p: dict, ramp_s: float) -> DriveParams:
         me["pin_pitch_m"],
         me["single_pair_stiffness_n_per_m"],
         me["contact_ratio"],
-        int(me["harmonics"]),
+        me["transition_fraction"],
         me["backlash_m"],
         me["damping_ratio"],
         me["wheel_mass_kg"],
@@ -241,6 +258,25 @@ def _drive_params(p: dict, ramp_s: float) -> DriveParams:
         v_h / me["pitch_radius_m"],
         ramp_s,
     )
+
+
+def condition_rotations(p, boots: NDArray) -> NDArray:
+    """The rail under each boot turned against the body by the working condition (4, 3), rad:
+    roll (about x), yaw (about y), pitch (about z).
+
+    A condition angle θ (pitch α, roll β, swing γ) is the conveyor's orientation at the
+    machine (gravity is tilted by the mean pitch and roll) and also how much that orientation
+    changes across the boot spacing, ``condition.bend_fraction`` x θ [R]: the conveyor bends
+    vertically (pitching), twists (rolling) or bends horizontally (oblique cutting), so the
+    pans under the front boots turn by +fraction·θ/2 against the rigid body and those under
+    the rear boots by −fraction·θ/2 (model.md §8: the body spans several pans). A vertical
+    bend climbs onto the incline (concave), a horizontal one yaws the rack under the front
+    guiding boot toward the coal wall.
+    """
+    c = p["condition"]
+    half = 0.5 * c["bend_fraction"]
+    angles = np.radians([c["roll_deg"], c["swing_deg"], c["pitch_deg"]]) * half
+    return np.sign(boots[:, 0])[:, None] * angles[None, :]
 
 
 def build_model(params, *, duration_s: float, seed: int, ramp_s: float = 0.3) -> Model:
@@ -262,12 +298,7 @@ def build_model(params, *, duration_s: float, seed: int, ramp_s: float = 0.3) ->
     boots, wheels, drums = _geometry(p)
     masses = _masses(p)
     g = gravity_vector(p)
-    gamma = math.radians(p["condition"]["swing_deg"])
-    # swing: the twist between body and rack closes the lateral gap at each guiding boot,
-    # front and rear on opposite flanks; the closure x_k sin(γ) is limited to the clearance
-    # (the snaked conveyor takes up the rest) [R]
-    c_l = p["boot"]["clearance_lateral_m"]
-    boot_lateral = boots[:, 2] + np.clip(boots[:, 0] * math.sin(gamma), -c_l, c_l)
+    boot_lateral = boots[:, 2].copy()
     mu_s, mu_k = three_body_mu(p)
     loads = load_series(p, duration_s + 0.1, rng)
     rail = rail_profile(p, duration_s + 0.1, rng)
@@ -289,6 +320,8 @@ def build_model(params, *, duration_s: float, seed: int, ramp_s: float = 0.3) ->
         rail.lateral_m,
         boot_lateral,
         s0,
+        condition_rotations(p, boots),
+        pivot_heights(p),
     )
     kernel = KernelModel(
         _boot_params(p),
@@ -298,7 +331,7 @@ def build_model(params, *, duration_s: float, seed: int, ramp_s: float = 0.3) ->
         loads.dt_s,
         loads.forces_n,
         masses,
-        _gravity_forces(masses, g, wheels),
+        _gravity_forces(masses, g),
     )
     return Model(p, kernel, g, float(duration_s))
 

@@ -84,13 +84,17 @@ def _cell(v) -> str:
 
 
 # What the lab's 1:10 prototype is, besides the similarity image of the full-scale set:
-# it does not cut coal, so its drum positions carry the lab's exciter (model.md §8), and it runs
-# on a test track laid on a level floor, whose pan joints are far straighter than a mine
-# conveyor's on an uneven floor [E] (0.1° / 0.05° rms against 0.5° / 0.2°)
+# * it does not cut coal, so its drum positions carry the lab's exciter (model.md §8);
+# * its pan joints are the full-scale angles divided by C_l [R]. Under Cauchy similarity the
+#   weight presses a boot face C_l times less deep relative to its size, so the group
+#   θ a K / (W/4) that decides whether a tilted face lifts an edge is distorted by C_l; the
+#   joint angles that keep the full-scale contact regime (faces flat on their pans, edge
+#   contact only where the full-scale machine has it) are θ/C_l. (It is also a track on a level
+#   lab floor, far straighter than a mine conveyor on an uneven floor.)
 PROTOTYPE_OVERRIDES = {
     "excitation.source": "exciter",
-    "excitation.joint_angle_vertical_deg": 0.1,
-    "excitation.joint_angle_lateral_deg": 0.05,
+    "excitation.joint_angle_vertical_deg": 0.05,
+    "excitation.joint_angle_lateral_deg": 0.02,
 }
 
 
@@ -110,7 +114,7 @@ def model_files(
         f"{', '.join(report['violated']) or 'none'}",
         "excitation.source = exciter: the prototype cannot cut coal; an exciter at each drum "
         "position loads it (model.md §8)",
-        "joint angles 0.1 / 0.05 deg: the prototype's test track lies on a level floor [E]",
+        "joint angles 0.05 / 0.02 deg = full scale / C_l, keeping its contact regime [R]",
     ]
     if not Path(directory).is_dir():
         raise ConfigError(f"{directory}: no such folder.")

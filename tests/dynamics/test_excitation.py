@@ -41,6 +41,9 @@ def test_no_pick_switches_strength_while_it_cuts():
     fy = s.forces_n[0, :, 1]
     steps = np.abs(np.diff(fy)) / np.abs(fy).mean()
     assert steps.max() < 0.01
+    # each pick's force turns with it around the drum: the x and y ripples are not one signal
+    fx = s.forces_n[0, :, 0]
+    assert abs(np.corrcoef(fx, fy)[0, 1]) < 0.99
 
 
 def test_random_pick_strengths_average_out_over_the_engaged_picks():
@@ -49,7 +52,7 @@ def test_random_pick_strengths_average_out_over_the_engaged_picks():
     cov = 0.2
     p, s = _drums(**{"excitation.fluctuation": 0.0, "excitation.coal_strength_cov": cov})
     _, ref = _drums(**{"excitation.fluctuation": 0.0, "excitation.coal_strength_cov": 0.0})
-    ratio = s.forces_n[0, :, 1] / ref.forces_n[0, :, 1]
+    ratio = s.forces_n[0, :, 2] / ref.forces_n[0, :, 2]  # across the drum: the plain sum
     e = p["excitation"]
     n = int(e["picks"])
     phases = np.linspace(0, 2 * np.pi, 4001)[:, None] + 2 * np.pi * np.arange(n)[None, :] / n
@@ -63,7 +66,10 @@ def test_random_pick_strengths_average_out_over_the_engaged_picks():
 def test_the_exciter_has_its_amplitude_frequency_and_random_content():
     """Exciter on the 1:10 prototype: a fraction of the weight at f (and 2f), plus
     band-limited noise whose rms is random_fraction x amplitude (Parseval on the PSD)."""
-    proto = with_overrides(scale_parameters(FULL)[0], {"excitation.source": "exciter"})
+    proto = with_overrides(
+        scale_parameters(FULL)[0],
+        {"excitation.source": "exciter", "exciter.second_harmonic_ratio": 0.3},
+    )
     p = {sec: dict(v) for sec, v in proto.items()}
     s = load_series(p, 60.0, streams(9))
     x = p["exciter"]

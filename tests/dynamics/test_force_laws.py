@@ -194,12 +194,22 @@ def test_mesh_stiffness_is_periodic_in_the_pin_pitch_with_mean_eps_k1():
         mesh_stiffness_n_per_m(x + 3 * p, pitch_m=p, single_pair_n_per_m=k1, contact_ratio=eps),
         rtol=1e-9,
     )
-    assert k.mean() == pytest.approx(eps * k1, rel=1e-9)
-    k_many = mesh_stiffness_n_per_m(
-        x, pitch_m=p, single_pair_n_per_m=k1, contact_ratio=eps, harmonics=400
+    assert k.mean() == pytest.approx(eps * k1, rel=1e-6)
+    # double contact for (eps - 1) of the pitch: 2 k1 there (less the ramps), k1 elsewhere
+    assert np.mean(k > 1.5 * k1) == pytest.approx(eps - 1, abs=1e-3)
+    sharp = mesh_stiffness_n_per_m(
+        x, pitch_m=p, single_pair_n_per_m=k1, contact_ratio=eps, transition=1e-9
     )
-    # double contact for (eps - 1) of the pitch: k ≈ 2 k1 there, k1 elsewhere
-    assert np.mean(k_many > 1.5 * k1) == pytest.approx(eps - 1, abs=0.01)
+    assert set(np.round(sharp / k1, 9)) == {1.0, 2.0}  # the square wave, no ringing
+    tau = 0.1  # over the ramps the stiffness is linear: half-way up at the square wave's edge
+    edge = mesh_stiffness_n_per_m(
+        np.array([(eps - 1) / 2 * p]),
+        pitch_m=p,
+        single_pair_n_per_m=k1,
+        contact_ratio=eps,
+        transition=tau,
+    )
+    assert edge[0] == pytest.approx(1.5 * k1)
 
 
 def test_three_body_powder_lubricates_more_on_rougher_surfaces():

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from shearer_doe.dynamics import SimSettings, load_parameters, simulate, with_overrides
-from shearer_doe.dynamics.kernel import _top_face
+from shearer_doe.dynamics.kernel import _rail_face
 from shearer_doe.dynamics.laws import rack_frame
 from shearer_doe.dynamics.layout import BOOTS, boot_q
 from shearer_doe.dynamics.system import build_model, initial_state, machine_mass_kg
@@ -99,7 +99,7 @@ def test_a_boot_face_across_a_pan_joint_carries_the_foundation_integral():
         d = rail[:, None] - (yb + pitch * xi[:, None]) + roll * eta[None, :]
         pres = k_w * np.maximum(d, 0.0)
         slope = np.gradient(rail, xi)
-        f, fx, m_x, m_z = _top_face(i, y, m.kernel, xb, yb, pitch, 0.0)
+        f, fx, m_x, m_z = _rail_face(i, y, m.kernel, xb, yb, pitch, 1.0, 0.0, 0.0, 0.0)
         cell = (a / n) * (b / (n // 3))
         assert f == pytest.approx(pres.sum() * cell, rel=2e-3)
         tol = 2e-3 * f  # quadrature error, relative to the force
@@ -163,3 +163,123 @@ def test_guiding_boots_are_not_jammed_between_rail_and_hook(profiled_run):
 def test_boot_indices_are_the_layout_ones():
     assert [boot_q(i) for i in range(4)] == [6, 10, 14, 18]
     assert load_parameters({})["boot"]["guide_pin"] == "free"
+
+
+def test_a_level_machine_hauling_shares_its_load_as_its_pitch_moments_say():
+    """Pitch-moment balance of the whole machine (the review of part 1 found the drive's
+    reaction torque with the wrong sign: an 8 % false front/rear shift). On a straight level
+    rail the haulage force and the friction both act at rail level, so their moments cancel;
+    what shifts load is each boot's friction F = μ N acting h_p below its free pivot, which
+    moves the boot's centre of pressure forward by μ h_p: N_front − N_rear = −2 μ Σ N_i h_p,i
+    / L (statics)."""
+    p = with_overrides(
+        PROTOTYPE,
+        {
+            "excitation.front_drum_load_scale": 0.0,
+            "excitation.rear_drum_load_scale": 0.0,
+            "excitation.joint_angle_vertical_deg": 0.0,
+            "excitation.joint_angle_lateral_deg": 0.0,
+            "mesh.pitch_error_m": 0.0,
+        },
+    )
+    r = simulate(p, SimSettings(duration_s=2.0, discard_s=1.0, fs_out_hz=1000.0), seed=1)
+    c = r.channels
+    from shearer_doe.dynamics.system import pivot_heights
+
+    n = np.array([c[f"normal_{b}"].mean() for b in BOOTS])
+    mu = -np.array([c[f"friction_{b}"].mean() for b in BOOTS]) / n  # sliding: μ_c
+    np.testing.assert_allclose(mu, p["friction"]["mu_coulomb"], rtol=0.02)
+    shift = -2 * np.sum(mu * n * pivot_heights(p)) / p["body"]["boot_spacing_m"]
+    front_minus_rear = n[0] + n[2] - n[1] - n[3]
+    assert front_minus_rear == pytest.approx(shift, rel=0.05)
+
+
+def test_oblique_cutting_presses_each_guiding_boot_on_both_flanks_as_the_closed_form_says():
+    """Swing γ: the rack under each guiding boot is yawed by ±γ/2 against it, so the boot
+    touches the goaf flank at one end of its hook and the face flank at the other. With a
+    Winkler flank (modulus k_w = K_eff / (a h), K_eff the flank contact in series with the
+    conveyor) the edge force is k_w h t (a/2 − c/t)² / 2, t = γ/2; it grows with the angle
+    (beyond the clearance the body pushes the pans sideways: model.md §8)."""
+    from shearer_doe.dynamics.preload import static_state
+    from shearer_doe.dynamics.system import forces
+
+    full = load_parameters({})  # full scale, no gravity distortion
+    bt = full["boot"]
+    a, h, c = bt["guide_face_length_m"], bt["guide_flank_height_m"], bt["clearance_lateral_m"]
+    k_l, k_c = (
+        bt["contact_stiffness_lateral_n_per_m"],
+        full["conveyor"]["lateral_stiffness_n_per_m"],
+    )
+    k_w = k_l * k_c / (k_l + k_c) / (a * h)
+    quiet = {
+        "excitation.front_drum_load_scale": 0.0,
+        "excitation.rear_drum_load_scale": 0.0,
+        "excitation.joint_angle_vertical_deg": 0.0,
+        "excitation.joint_angle_lateral_deg": 0.0,
+        "operation.haulage_speed_m_min": 0.0,
+    }
+    loads = []
+    for gamma in (2.0, 4.0):
+        m = build_model(
+            with_overrides(full, {**quiet, "condition.swing_deg": gamma}), duration_s=0.5, seed=0
+        )
+        f = forces(0.0, static_state(m), m)
+        t = math.radians(gamma) / 2
+        expected = k_w * h * t * (a / 2 - c / t) ** 2 / 2
+        np.testing.assert_allclose(f["goaf"], expected, rtol=0.03)
+        np.testing.assert_allclose(f["face"], expected, rtol=0.03)
+        loads.append(f["goaf"].mean())
+    assert loads[1] > 2 * loads[0]
+
+
+def test_either_flank_of_the_mesh_pushes_the_wheel_away_from_the_rack():
+    """Driving (δ > b) and coasting (δ < −b) the pin-rack contact pushes the wheel forward or
+    backward and up, symmetric in ±δ (the review of part 1: one line of action for both
+    flanks pulled the wheel down into the rack when coasting)."""
+    from shearer_doe.dynamics.layout import V0, wheel_q
+    from shearer_doe.dynamics.system import forces
+
+    m = build_model(with_overrides(PROTOTYPE, {"mesh.pitch_error_m": 0.0}), duration_s=0.5, seed=0)
+    y = initial_state(m)
+    me = m.p["mesh"]
+    ca = math.cos(math.radians(me["pressure_angle_deg"]))
+    q = wheel_q(0)
+    out = {}
+    for sign in (1.0, -1.0):
+        yy = y.copy()
+        yy[q + 2] = sign * (me["backlash_m"] + 2e-5) / (me["pitch_radius_m"] * ca)
+        f = forces(0.0, yy, m)
+        out[sign] = (f["haulage"][0], f["lift"][0], f["rates"][V0 + q + 2])
+    assert out[1.0][0] > 0 > out[-1.0][0]
+    assert out[1.0][0] == pytest.approx(-out[-1.0][0], rel=0.02)
+    assert out[1.0][1] > 0 and out[-1.0][1] > 0  # both lift the wheel
+    assert out[1.0][1] == pytest.approx(out[-1.0][1], rel=0.02)
+
+
+def test_joint_angles_and_the_two_wheels_mesh_phase():
+    """The parameter is the rms angle between neighbouring pans (their slopes differ by it),
+    and the rack is continuous, so the rear wheel meshes frac(L/p) of a pitch behind the front
+    one."""
+    from shearer_doe.dynamics.excitation import rail_profile, streams
+
+    p = {sec: dict(v) for sec, v in load_parameters({}).items()}
+    p["operation"]["haulage_speed_m_min"] = 60.0  # a long rail: many joints
+    rail = rail_profile(p, 3000.0, streams(1))
+    slopes = np.diff(rail.top_m) / rail.dx_m
+    joints = np.degrees(np.diff(np.arctan(slopes)))
+    assert np.sqrt(np.mean(joints**2)) == pytest.approx(
+        p["excitation"]["joint_angle_vertical_deg"], rel=0.05
+    )
+    m = build_model(
+        with_overrides(PROTOTYPE, {"excitation.joint_angle_vertical_deg": 0.0}),
+        duration_s=0.5,
+        seed=0,
+    )
+    g, me = m.kernel.geom, m.p["mesh"]
+    s = [
+        rack_frame(g.rail_x0, g.rail_dx, g.rail_top, g.rail_arc, me["pin_pitch_m"], *w[:2])[0]
+        for w in m.wheel_points
+    ]
+    lag = ((s[0] - s[1]) / me["pin_pitch_m"]) % 1.0
+    spacing = m.p["body"]["boot_spacing_m"] / me["pin_pitch_m"]
+    assert lag == pytest.approx(spacing % 1.0, abs=1e-6)

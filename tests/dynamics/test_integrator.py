@@ -6,13 +6,14 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
+from scipy.integrate import quad, solve_ivp
 
 from shearer_doe.dynamics import load_parameters, scale_parameters, with_overrides
 from shearer_doe.dynamics.kernel import integrate_rk4, rhs_callable
+from shearer_doe.dynamics.laws import dead_zone
 from shearer_doe.dynamics.layout import BOOTS, CHANNELS, N_Q, V0, boot_q, wheel_q
 from shearer_doe.dynamics.preload import static_state
-from shearer_doe.dynamics.system import body_bounce, build_model, initial_state
+from shearer_doe.dynamics.system import body_bounce, build_model
 from shearer_doe.io.model_files import PROTOTYPE_OVERRIDES
 
 SIMILAR = scale_parameters(load_parameters({}))[0]  # the similarity image at 1:10
@@ -45,12 +46,12 @@ def _rk4_rows(m, y0, duration, dt, sample_dt):
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_rk4_agrees_with_radau_on_the_full_model(case):
     """RMS of every boot acceleration within 1 % of solve_ivp(Radau, tight tolerances) on the
-    same right-hand side, over the first 0.08 s (the model is trajectory-sensitive: beyond a
-    fraction of a second agreement can only be statistical)."""
+    same right-hand side, from the static pre-load over the first 0.08 s (the model is
+    trajectory-sensitive: beyond a fraction of a second agreement can only be statistical)."""
     base, overrides = CASES[case]
     duration = 0.08
     m = build_model(with_overrides(base, overrides), duration_s=duration, seed=1)
-    y0 = initial_state(m)
+    y0 = static_state(m)
     rows = _rk4_rows(m, y0, duration, 5e-6, 1e-4)
     f = rhs_callable(m.kernel)
     sol = solve_ivp(
@@ -91,35 +92,32 @@ def _conservative(params, **more):
             "mesh.damping_ratio": 0.0,
             "operation.haulage_speed_m_min": 0.0,
             "mesh.pitch_error_m": 0.0,
+            # a constant mesh stiffness: k(s) δ with k varying along the rack is the usual
+            # parametric mesh excitation, which (rightly) is not a potential force
+            "mesh.contact_ratio": 1.0,
             **more,
         },
     )
 
 
 def _chain(p):
-    """Stiffness and mass matrices of the vertical chain: body (with the wheels riding on it)
-    on four connection springs, each boot on its contact spring."""
+    """Stiffness and mass matrices of the vertical chain: the body on four connection springs,
+    each boot (a guiding boot with the drive wheel on its shaft) on its contact spring."""
     bt = p["boot"]
     kc, kv = bt["connection_stiffness_n_per_m"], bt["contact_stiffness_vertical_n_per_m"]
-    mass = p["body"]["mass_kg"] + 2 * p["mesh"]["wheel_mass_kg"]
-    mb = [bt["guide_mass_kg"]] * 2 + [bt["flat_mass_kg"]] * 2
+    mass = p["body"]["mass_kg"]
+    wheel = p["mesh"]["wheel_mass_kg"]
+    mb = [bt["guide_mass_kg"] + wheel] * 2 + [bt["flat_mass_kg"]] * 2
     stiff = np.diag([4 * kc] + [kc + kv] * 4)
     stiff[0, 1:] = stiff[1:, 0] = -kc
     return stiff, np.diag([mass, *mb]), kc, kv
 
 
-def _released_below_sag(m, p):
-    """The machine 0.5 µm below its static sag: the contacts stay closed while it rings."""
-    _, mass, kc, kv = _chain(p)
-    g = p["operation"]["gravity_m_s2"]
-    y0 = initial_state(m)
-    k_s = kc * kv / (kc + kv)
-    sag = mass[0, 0] * g / (4 * k_s)
-    y0[1] = -sag - 5e-7
-    for i in range(4):
-        y0[boot_q(i) + 1] += -(mass[0, 0] * g / 4 + mass[i + 1, i + 1] * g) / kv
-    for j in range(2):
-        y0[wheel_q(j) + 1] += -sag
+def _bouncing(m):
+    """At rest under the weight, the body given a small downward velocity: it rings on its
+    springs with the contacts closed."""
+    y0 = static_state(m)
+    y0[V0 + 1] = -2e-4
     return y0
 
 
@@ -127,11 +125,12 @@ def test_body_bounce_frequency_is_the_closed_form_one():
     """Lowest eigenfrequency of the 5-DOF vertical chain, and √(4 k_s / M) / 2π."""
     p = _conservative(SIMILAR)
     m = build_model(p, duration_s=0.2, seed=0)
-    rows = _rk4_rows(m, _released_below_sag(m, p), 0.2, 5e-6, 5e-5)
+    rows = _rk4_rows(m, _bouncing(m), 0.2, 5e-6, 5e-5)
     from scipy.signal import periodogram
 
     total = rows[:, [COL[f"normal_{b}"] for b in BOOTS]].sum(axis=1)
     f, pxx = periodogram(total - total.mean(), fs=1 / 5e-5, nfft=1 << 18)
+    pxx[f > 1000.0] = 0.0  # the boots' own modes ring at kHz
     stiff, mass, _, _ = _chain(p)
     w2 = np.linalg.eigvals(np.linalg.solve(mass, stiff)).real
     expected = math.sqrt(w2.min()) / (2 * math.pi)
@@ -146,7 +145,7 @@ def test_body_bounce_decays_at_the_documented_damping_ratio():
     zeta = 0.03
     p = _conservative(SIMILAR, **{"boot.connection_damping_ratio": zeta})
     m = build_model(p, duration_s=0.3, seed=0)
-    rows = _rk4_rows(m, _released_below_sag(m, p), 0.3, 5e-6, 5e-5)
+    rows = _rk4_rows(m, _bouncing(m), 0.3, 5e-6, 5e-5)
     from scipy.optimize import curve_fit
 
     total = rows[:, [COL[f"normal_{b}"] for b in BOOTS]].sum(axis=1)
@@ -180,26 +179,55 @@ def _strip(d0, tilt, b):
     return (np.maximum(hi, 0.0) ** 3 - np.maximum(lo, 0.0) ** 3) / (3 * abs(tilt))
 
 
-def _winkler_energy(p, m, y, i):
-    """(K / a b) / 2 ∫ max(δ, 0)² dA over boot i's top face on the real rail under it,
-    δ = rail(x + ξ) − (y_b + θ_b ξ) + φx η: exact across the face, midpoint rule along it
-    (20 000 points; the integrand is C¹ but at the pan joint)."""
-    bt, g = p["boot"], m.kernel.geom
+def _face(p, m, y, i):
+    """Boot i's face centre (x, y) below its pivot, and the rail grid."""
+    g = m.kernel.geom
+    j = boot_q(i)
+    hp = g.pivot[i]
+    rail_x = g.rail_x0 + np.arange(g.rail_top.size) * g.rail_dx
+    return y[j] + hp * y[j + 3], y[j + 1] - hp, rail_x
+
+
+def _winkler_energy(p, m, y, i, sign=1.0, clearance=0.0):
+    """(K / a b) / 2 ∫ max(δ, 0)² dA of boot i's top face (sign +1: δ = rail(x + ξ) −
+    (y_f + θ_b ξ) + φx η) or its hook (−1: the opposite, less the clearance) on the real rail:
+    exact across the face, midpoint rule along it (20 000 points; C¹ but at the joint)."""
+    bt = p["boot"]
     kind = "guide" if i < 2 else "flat"
     a, b = bt[f"{kind}_face_length_m"], bt[f"{kind}_face_width_m"]
     n = 20_000
     xi = ((np.arange(n) + 0.5) / n - 0.5) * a
-    j = boot_q(i)
-    rail_x = g.rail_x0 + np.arange(g.rail_top.size) * g.rail_dx
-    d0 = np.interp(y[j] + xi, rail_x, g.rail_top) - (y[j + 1] + y[j + 3] * xi)
+    xf, yf, rail_x = _face(p, m, y, i)
+    d0 = np.interp(xf + xi, rail_x, m.kernel.geom.rail_top) - (yf + y[boot_q(i) + 3] * xi)
     k_w = bt["contact_stiffness_vertical_n_per_m"] / (a * b)
-    return 0.5 * k_w * np.sum(_strip(d0, y[3], b)) * (a / n)
+    return 0.5 * k_w * np.sum(_strip(sign * d0 - clearance, sign * y[3], b)) * (a / n)
+
+
+def _flank_energy(p, m, y, i):
+    """Both flank faces of guiding boot i (a x h, Winkler, the conveyor's compliance in
+    series): (k_w/2) ∫ max(δ, 0)² over each, δ = ±(z_f − z_r) − c + tilts (body yaw and roll;
+    a straight, untwisted rack here), exact across the height, midpoint rule along x."""
+    bt = p["boot"]
+    a, h, c = bt["guide_face_length_m"], bt["guide_flank_height_m"], bt["clearance_lateral_m"]
+    k_l, k_c = bt["contact_stiffness_lateral_n_per_m"], p["conveyor"]["lateral_stiffness_n_per_m"]
+    k_w = k_l * k_c / (k_l + k_c) / (a * h)
+    n = 20_000
+    xi = ((np.arange(n) + 0.5) / n - 0.5) * a
+    j = boot_q(i)
+    zf = y[j + 2] - m.kernel.geom.pivot[i] * y[3]  # the face below the pivot, rolled
+    gap = zf - m.kernel.geom.boot_lateral[i]
+    along = gap - y[4] * xi  # the boot's flank yaws with the body, the rack is straight
+    energy = 0.0
+    for sign in (1.0, -1.0):  # goaf flank, face flank
+        energy += np.sum(_strip(sign * along - c, sign * y[3], h)) * (a / n)
+    return 0.5 * k_w * energy
 
 
 def _mesh_energy(p, m, y, j):
-    """½ k_m δ_m² of wheel j (stiffness at the current pin phase; outside the backlash)."""
+    """½ k_m (δ_d² + δ_c²) of wheel j's driving and coasting flanks beyond the backlash
+    (stiffness at the current pin phase; no pitch error here)."""
     from shearer_doe.dynamics.contact import mesh_stiffness_n_per_m
-    from shearer_doe.dynamics.laws import dead_zone, rack_frame
+    from shearer_doe.dynamics.laws import one_sided, rack_frame
 
     me, g = p["mesh"], m.kernel.geom
     q = wheel_q(j)
@@ -208,15 +236,18 @@ def _mesh_energy(p, m, y, j):
     )
     alpha = math.radians(me["pressure_angle_deg"])
     r_p = me["pitch_radius_m"]
-    delta = (r_p * y[q + 2] - (s - g.wheel_s0[j])) * math.cos(alpha) - (e - r_p) * math.sin(alpha)
+    base = (r_p * y[q + 2] - (s - g.wheel_s0[j])) * math.cos(alpha)
+    lift = (e - r_p) * math.sin(alpha)
     k = mesh_stiffness_n_per_m(
-        s - g.wheel_s0[j],
+        s,
         pitch_m=me["pin_pitch_m"],
         single_pair_n_per_m=me["single_pair_stiffness_n_per_m"],
         contact_ratio=me["contact_ratio"],
-        harmonics=me["harmonics"],
+        transition=me["transition_fraction"],
     )
-    return 0.5 * float(k) * float(dead_zone(delta, me["backlash_m"])) ** 2
+    b = me["backlash_m"]
+    d = float(one_sided(base - lift, b)) ** 2 + float(one_sided(-(base + lift), b)) ** 2
+    return 0.5 * float(k) * d
 
 
 def _energy(m, y):
@@ -231,37 +262,30 @@ def _energy(m, y):
         a = pt + r0 + np.cross(phi, pt)
         j = boot_q(i)
         pe += 0.5 * bt["connection_stiffness_n_per_m"] * np.sum((a - q[j : j + 3]) ** 2)
-        k_pin = m.kernel.boot.guide_k_pin if i < 2 else m.kernel.boot.flat_k_pin
-        pe += 0.5 * k_pin * (phi[2] - q[j + 3]) ** 2
+        b = m.kernel.boot  # the pin: a stop beyond its play
+        k_pin, play = (b.guide_k_pin, b.guide_play) if i < 2 else (b.flat_k_pin, b.flat_play)
+        pe += (
+            k_pin
+            * quad(
+                lambda u, b=play: float(dead_zone(u, b)),
+                0.0,
+                phi[2] - q[j + 3],
+                epsabs=1e-16,
+                epsrel=1e-12,
+                limit=200,
+            )[0]
+        )
         pe += _winkler_energy(p, m, y, i)
-        if i < 2:  # the hook under the rack, a point contact at the boot's centre
-            rail_x = m.kernel.geom.rail_x0 + np.arange(m.kernel.geom.rail_top.size) * (
-                m.kernel.geom.rail_dx
-            )
-            gap = q[j + 1] - np.interp(q[j], rail_x, m.kernel.geom.rail_top)
-            pe += (
-                0.5
-                * bt["contact_stiffness_vertical_n_per_m"]
-                * max(gap - bt["clearance_vertical_m"], 0.0) ** 2
-            )
-            side = (
-                q[j + 2]
-                - m.kernel.geom.boot_lateral[i]
-                - np.interp(q[j], rail_x, m.kernel.geom.rail_lateral)
-            )  # and its flanks on either side of the rack
-            for closure in (side, -side):
-                pe += (
-                    0.5
-                    * bt["contact_stiffness_lateral_n_per_m"]
-                    * max(closure - bt["clearance_lateral_m"], 0.0) ** 2
-                )
+        if i < 2:  # the hook under the rack's flange and the rack's flanks
+            pe += _winkler_energy(p, m, y, i, -1.0, bt["clearance_vertical_m"])
+            pe += _flank_energy(p, m, y, i)
     for j in range(2):
-        pt = m.wheel_points[j]
-        a = pt + r0 + np.cross(phi, pt)
+        shaft = q[boot_q(j) : boot_q(j) + 2]  # the wheel turns on its guiding boot's shaft
         w = q[wheel_q(j) : wheel_q(j) + 3]
-        pe += 0.5 * me["bearing_stiffness_n_per_m"] * ((a[0] - w[0]) ** 2 + (a[1] - w[1]) ** 2)
+        pe += 0.5 * me["bearing_stiffness_n_per_m"] * np.sum((shaft - w[:2]) ** 2)
         pe += _mesh_energy(p, m, y, j)
-    th = 0.5 * (q[wheel_q(0) + 2] + q[wheel_q(1) + 2]) - phi[2]  # load-shared drive on θ̄
+    # the load-shared drive on θ̄ relative to the gearbox (θ turns about −z, the body about +z)
+    th = 0.5 * (q[wheel_q(0) + 2] + q[wheel_q(1) + 2]) + phi[2]
     pe += 2 * 0.5 * me["drive_stiffness_n_m_per_rad"] * th**2
     return ke + pe
 
@@ -287,7 +311,10 @@ def test_energy_is_conserved_with_damping_and_friction_off(pin):
     g = m.kernel.geom
     joints = g.rail_x0 + np.arange(g.rail_top.size) * g.rail_dx
     assert np.min(np.abs(joints[:, None] - m.boot_points[:, 0][None, :]), axis=0).max() < 1e-9
-    y0 = static_state(m)
+    # start at rest under the weight (with the pins seized: a free boot balanced on a ridge has
+    # no unique equilibrium), then release them and set everything moving
+    seized = with_overrides(p, {"boot.guide_pin": "seized", "boot.flat_pin": "seized"})
+    y0 = static_state(build_model(seized, duration_s=0.05, seed=3))
     rng = np.random.default_rng(7)
     y0[V0 : V0 + 6] = rng.normal(0, 2e-3, 6)  # body moving
     for i in range(4):
@@ -295,6 +322,75 @@ def test_energy_is_conserved_with_damping_and_friction_off(pin):
     f = rhs_callable(m.kernel)
     sol = solve_ivp(f, (0, 0.03), y0, method="DOP853", rtol=1e-10, atol=1e-13, max_step=2e-5)
     assert sol.success
-    e = np.array([_energy(m, sol.y[:, k]) for k in range(0, sol.y.shape[1], 40)])
-    ke0 = 0.5 * np.sum(m.masses * y0[N_Q : 2 * N_Q] ** 2)
-    assert np.max(np.abs(e - e[0])) < 1e-4 * ke0
+    steps = range(0, sol.y.shape[1], 40)
+    e = np.array([_energy(m, sol.y[:, k]) for k in steps])
+    ke = [0.5 * np.sum(m.masses * sol.y[N_Q : 2 * N_Q, k] ** 2) for k in steps]
+    assert np.max(np.abs(e - e[0])) < 1e-4 * max(ke)  # of the energy that changes hands
+
+
+def test_contact_damping_only_ever_takes_energy_out():
+    """The faces' damping acts at their centre of pressure, so it is dissipative whatever the
+    face does (the review of part 1: at the face centre, a boot rocking on its edge could gain
+    energy). Everything else conservative, contact damping on (restitution 0.5), the boots on
+    2° pan joints rocking: the energy never rises beyond round-off."""
+    p = _conservative(
+        SIMILAR,
+        **{
+            "boot.restitution": 0.5,
+            "excitation.joint_angle_vertical_deg": 2.0,
+            "body.boot_spacing_m": 0.3,
+            "mesh.backlash_m": 0.0,
+        },
+    )
+    m = build_model(p, duration_s=0.05, seed=3)
+    seized = with_overrides(p, {"boot.guide_pin": "seized", "boot.flat_pin": "seized"})
+    y0 = static_state(build_model(seized, duration_s=0.05, seed=3))  # then released
+    rng = np.random.default_rng(8)
+    for i in range(4):  # the boots set rocking and bouncing
+        y0[V0 + boot_q(i) : V0 + boot_q(i) + 4] = rng.normal(0, [5e-3, 5e-3, 5e-3, 0.5])
+    f = rhs_callable(m.kernel)
+    sol = solve_ivp(f, (0, 0.01), y0, method="DOP853", rtol=1e-10, atol=1e-13, max_step=1e-5)
+    assert sol.success
+    e = np.array([_energy(m, sol.y[:, k]) for k in range(0, sol.y.shape[1], 10)])
+    assert e[-1] < e[0]  # it dissipates
+    assert np.max(np.diff(e)) < 1e-6 * (e[0] - e[-1])  # and never gains
+
+
+def test_full_scale_bounce_damping_is_in_the_documented_range():
+    """Full scale (no gravity distortion), defaults: the body bounce mode of the whole model,
+    linearised at the static pre-load (eigenvalues of the finite-difference Jacobian of the
+    right-hand side), has structural 3 % plus what the contacts add, within model.md §3's
+    2-5 % structural plus 5-10 % at contacts."""
+    from shearer_doe.dynamics.layout import N_STATE
+
+    full = load_parameters({})
+    p = with_overrides(
+        full,
+        {
+            "excitation.front_drum_load_scale": 0.0,
+            "excitation.rear_drum_load_scale": 0.0,
+            "excitation.joint_angle_vertical_deg": 0.0,
+            "excitation.joint_angle_lateral_deg": 0.0,
+            "operation.haulage_speed_m_min": 0.0,
+            "friction.law": "coulomb",  # no bristle states: a plain mechanical Jacobian
+        },
+    )
+    m = build_model(p, duration_s=0.5, seed=0)
+    y0 = static_state(m)
+    f = rhs_callable(m.kernel)
+    n = 2 * N_Q  # positions and velocities (Coulomb friction has no internal state)
+    jac = np.empty((n, n))
+    for k in range(n):
+        h = 1e-9 if k < N_Q else 1e-6
+        yp, ym = y0.copy(), y0.copy()
+        yp[k] += h
+        ym[k] -= h
+        jac[:, k] = (f(1.0, yp)[:n] - f(1.0, ym)[:n]) / (2 * h)
+    ev = np.linalg.eigvals(jac)
+    omega = body_bounce(p)[0]
+    bounce = ev[np.argmin(np.abs(np.abs(ev) - omega) + 1e12 * (ev.imag <= 0))]
+    zeta = -bounce.real / abs(bounce)
+    assert abs(bounce) == pytest.approx(omega, rel=0.05)
+    assert 0.02 + 0.0 <= zeta <= 0.05 + 0.10
+    assert zeta > p["boot"]["connection_damping_ratio"]  # the contacts add to it
+    assert N_STATE > n  # the bristle states were left out, not forgotten

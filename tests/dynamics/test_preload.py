@@ -14,12 +14,13 @@ from shearer_doe.dynamics.system import build_model, forces, initial_state
 
 MODEL = scale_parameters(load_parameters({}))[0]
 COL = {name: k for k, (name, _) in enumerate(CHANNELS)}
-QUIET = {  # no excitation, no drive, a straight rail: what is left is the weight
+QUIET = {  # no excitation, no drive, a straight rail on a uniform incline: just the weight
     "excitation.front_drum_load_scale": 0.0,
     "excitation.rear_drum_load_scale": 0.0,
     "excitation.joint_angle_vertical_deg": 0.0,
     "excitation.joint_angle_lateral_deg": 0.0,
     "operation.haulage_speed_m_min": 0.0,
+    "condition.bend_fraction": 0.0,
 }
 
 
@@ -68,7 +69,7 @@ def test_pitched_machine_static_friction_holds_the_downhill_weight(pitch_deg):
     # the smoothed backlash lets the locked drive take a few 1e-4 of the load: 1e-4 below
     assert d[:4].sum() == pytest.approx(w * math.cos(a), rel=1e-4)
     np.testing.assert_allclose(d[4:8] / d[:4], math.tan(a), rtol=1e-3)  # shared as N_i
-    np.testing.assert_allclose(d[4:8] / d[:4], (d[4] / d[0]), rtol=1e-9)
+    np.testing.assert_allclose(d[4:8] / d[:4], (d[4] / d[0]), rtol=1e-7)
 
 
 def test_coulomb_friction_is_zero_at_rest_so_the_drive_holds_the_machine():

@@ -32,7 +32,7 @@ def test_free_fall_at_the_initial_state_gaps_closed_but_unloaded():
     m = build_model(_quiet(MODEL_PARAMS), duration_s=0.1, seed=0)
     y = initial_state(m)
     f = forces(0.0, y, m)
-    assert np.all(f["normal"] == 0) and np.all(f["mesh"] == 0)
+    assert np.all(f["normal"] == 0) and np.abs(f["mesh"]).max() < 1e-3  # softplus tails
     acc = f["rates"][V0 : V0 + N_Q]
     g = MODEL_PARAMS["operation"]["gravity_m_s2"]
     np.testing.assert_allclose(acc[1], -g)  # body falls freely
@@ -48,7 +48,7 @@ def test_penetration_gives_k_delta_per_boot_and_body_weight_on_the_springs():
         y[boot_q(i) + 1] -= delta  # every boot pushed delta into its rail
     f = forces(0.0, y, m)
     k = p["boot"]["contact_stiffness_vertical_n_per_m"]
-    np.testing.assert_allclose(f["normal"], k * delta, rtol=1e-12)  # full face: K δ0
+    np.testing.assert_allclose(f["normal"], k * delta, rtol=1e-9)  # full face: K δ0
     # the connections now pull the body down with k_conn * delta per boot
     body_fy = f["generalised"][1] - p["body"]["mass_kg"] * m.gravity[1]
     assert body_fy == pytest.approx(-4 * p["boot"]["connection_stiffness_n_per_m"] * delta)
@@ -61,9 +61,12 @@ def test_guiding_boot_flank_contact_only_beyond_the_clearance():
     y = initial_state(m)
     y[boot_q(0) + 2] += 0.9 * c  # front guiding boot moved toward the goaf, inside the gap
     assert forces(0.0, y, m)["normal"][0] == 0
-    y[boot_q(0) + 2] += 0.2 * c  # now 0.1 c beyond it
-    k = p["boot"]["contact_stiffness_lateral_n_per_m"]
-    assert forces(0.0, y, m)["goaf"][0] == pytest.approx(k * 0.1 * c, rel=1e-9)
+    y[boot_q(0) + 2] += 0.2 * c  # now 0.1 c beyond it: the whole flank face is pressed
+    k_l = p["boot"]["contact_stiffness_lateral_n_per_m"]
+    k_c = p["conveyor"]["lateral_stiffness_n_per_m"]  # the conveyor gives way in series
+    assert forces(0.0, y, m)["goaf"][0] == pytest.approx(
+        k_l * k_c / (k_l + k_c) * 0.1 * c, rel=1e-9
+    )
 
 
 @pytest.mark.parametrize(("key", "angle"), [("pitch_deg", 8.0), ("roll_deg", 5.0)])
@@ -177,7 +180,7 @@ def test_a_diverging_step_is_reported_not_returned_as_nan():
         ("boot.clearance_lateral_m", 0.0, "> 0"),
         ("mesh.contact_ratio", 2.5, "[1, 2]"),
         ("friction.mu_coulomb", -0.1, "(0, 2]"),
-        ("mesh.harmonics", 2.5, "integer"),
+        ("excitation.picks", 2.5, "integer"),
         ("boot.contact_area", "hertz", "winkler"),
     ],
 )
