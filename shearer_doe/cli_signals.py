@@ -31,51 +31,18 @@ def _inspect(args: argparse.Namespace) -> int:
 
 
 def _metrics(args: argparse.Namespace) -> int:
+    from shearer_doe.ingest import file_metrics
     from shearer_doe.io.tables import atomic_path
-    from shearer_doe.signals.metrics import MetricSettings, channel_metrics
+    from shearer_doe.signals.metrics import MetricSettings
 
     try:
         settings = MetricSettings(nperseg=args.nperseg)
     except ValueError as exc:
-        raise ConfigError(str(exc)) from None
-    from pathlib import Path
-
-    from shearer_doe.io.readers import STREAMABLE, file_sha256, stream_hdf5
-    from shearer_doe.signals.metrics import metrics_from_chunks
-
-    results = {}
-    if Path(args.file).suffix.lower() in STREAMABLE:  # bounded memory, same numbers
-        streams = stream_hdf5(args.file, fs_hz=args.fs_hz)
-        wanted = [c.strip() for c in (args.channels or "").split(",") if c.strip()]
-        missing = sorted(set(wanted) - {s["name"] for s in streams})
-        if missing:
-            raise ConfigError(
-                f"{args.file}: no channel {missing[0]!r}; the channels are "
-                f"{[s['name'] for s in streams]}."
-            )
-        for st in streams:
-            if wanted and st["name"] not in wanted:
-                continue
-            try:
-                results[st["name"]] = metrics_from_chunks(
-                    st["chunks"],
-                    st["fs_hz"],
-                    n_samples=st["n_samples"],
-                    unit=st["unit"],
-                    name=st["name"],
-                    settings=settings,
-                )
-            except ValueError as exc:
-                raise ConfigError(f"{args.file}: {exc}") from None
-        source, digest, quirks = str(args.file), file_sha256(Path(args.file)), ()
-    else:
-        rec = _read(args)
-        for c in rec.channels:
-            try:
-                results[c.name] = channel_metrics(c, settings)
-            except ValueError as exc:
-                raise ConfigError(f"{rec.source}: {exc}") from None
-        source, digest, quirks = rec.source, rec.sha256, rec.quirks
+        raise ConfigError(f"--nperseg: {exc}") from None
+    wanted = [c.strip() for c in (args.channels or "").split(",") if c.strip()]
+    results, source, digest, quirks = file_metrics(
+        args.file, fs_hz=args.fs_hz, channels=wanted or None, settings=settings
+    )
     keys = ("rms_ac", "rms_raw", "peak_ac", "crest_factor", "kurtosis", "dominant_hz")
     print(f"{'channel':<28}" + "".join(f"{k:>14}" for k in keys) + "  unit")
     for name, m in results.items():

@@ -19,13 +19,21 @@ from shearer_doe.errors import InvalidParameterError, RecordingFormatError
 from shearer_doe.io.config import load_experiment
 from shearer_doe.io.dataset import BOOTS, DatasetSpec, load_dataset, map_channels
 from shearer_doe.io.readers import read_recording
+from shearer_doe.io.streams import STREAMABLE, stream_recording
 from shearer_doe.signals.checks import check_channel, preprocess, steady_window
-from shearer_doe.signals.metrics import channel_metrics, resultant_metrics
+from shearer_doe.signals.metrics import (
+    CHUNK_SAMPLES,
+    MetricSettings,
+    channel_metrics,
+    metrics_from_chunks,
+    resultant_metrics,
+)
 from shearer_doe.signals.recording import Channel
 
 __all__ = [
     "METRICS",
     "IngestResult",
+    "file_metrics",
     "ingest_experiment",
     "ingest_run",
     "responses_from_recordings",
@@ -264,3 +272,54 @@ def responses_from_recordings(
         metrics or MetricSettings(),
     )
     return _ingest_runs(plan, runs, ds)
+
+
+def file_metrics(
+    path: str | Path,
+    *,
+    fs_hz: float | None = None,
+    channels: list[str] | None = None,
+    settings: MetricSettings | None = None,
+) -> tuple[dict[str, dict], str, str, tuple[str, ...]]:
+    """Metrics of every (or the named) channel of one recording file.
+
+    Streamable formats (HDF5, TDMS) are read chunk by chunk, so memory stays bounded; the
+    numbers are those of the in-memory path (:func:`~shearer_doe.signals.metrics.channel_metrics`).
+
+    Returns
+    -------
+    (dict, str, str, tuple of str)
+        Metrics per channel name, the source, its SHA-256 and the reader's quirks.
+
+    Raises
+    ------
+    RecordingFormatError
+        For an unreadable file, a missing channel, or samples no metric can use (NaN, too few).
+    """
+    path = Path(path)
+    if path.suffix.lower() in STREAMABLE:
+        rec = stream_recording(path, fs_hz=fs_hz)
+        rec = rec.select(channels) if channels else rec
+        sources = [(c.name, c.chunks, c.fs_hz, c.n_samples, c.unit) for c in rec.channels]
+    else:
+        rec = read_recording(path, fs_hz=fs_hz)
+        rec = rec.select(channels) if channels else rec
+        sources = [
+            (c.name, _array_chunks(c.data), c.fs_hz, c.n_samples, c.unit) for c in rec.channels
+        ]
+    results = {}
+    for name, chunks, fs, n, unit in sources:
+        try:
+            results[name] = metrics_from_chunks(
+                chunks, fs, n_samples=n, unit=unit, name=name, settings=settings
+            )
+        except InvalidParameterError as exc:
+            raise RecordingFormatError(f"{rec.source}: {exc}") from None
+    return results, rec.source, rec.sha256, rec.quirks
+
+
+def _array_chunks(x):
+    def chunks():
+        return (x[i : i + CHUNK_SAMPLES] for i in range(0, x.size, CHUNK_SAMPLES))
+
+    return chunks
