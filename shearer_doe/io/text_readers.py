@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from shearer_doe.errors import RecordingFormatError
+from shearer_doe.io.text_block import Head, parse_block, split_fields, split_head
 from shearer_doe.signals.recording import Channel, Recording, snap_sampling_rate, step_rtol
 
 __all__ = ["HEADER_KEYS", "parse_header_value", "read_delimited", "read_lvm"]
@@ -38,18 +39,6 @@ HEADER_KEYS: dict[str, tuple[str, ...]] = {
 }
 _TIME_NAMES = re.compile(r"^(time|t|x_value|timestamp|时间)\s*([\[(]\s*(s|ms|sec)\s*[\])])?$", re.I)
 _NUMBER = re.compile(r"^[+-]?(\d+([.,]\d*)?|[.,]\d+)([eE][+-]?\d+)?$")
-
-
-def _decode(path: Path) -> tuple[str, str]:
-    raw = path.read_bytes()
-    if b"\x00" in raw[:4096]:
-        raise RecordingFormatError(f"{path}: binary data, expected a text recording.")
-    for enc in ("utf-8-sig", "gb18030"):
-        try:
-            return raw.decode(enc), enc
-        except UnicodeDecodeError:
-            continue
-    return raw.decode("latin-1"), "latin-1"
 
 
 def parse_header_value(text: str) -> float | None:
@@ -87,15 +76,21 @@ def _lookup(pairs: dict[str, str], key: str) -> str | None:
     return None
 
 
-def _split(line: str, sep: str | None) -> list[str]:
-    return [f.strip() for f in (line.split(sep) if sep else line.split())]
-
-
 def _sniff(lines: list[str]) -> str | None:
+    """The separator that splits the sample's numeric rows into a steady number of fields.
+
+    Only lines that are two or more numbers under a candidate separator count, so header lines
+    and a partly filled last line do not decide it; most of those rows must agree.
+    """
     sample = [ln for ln in lines if ln.strip()][-20:]
     for sep in ("\t", ";", ","):
-        counts = {ln.count(sep) for ln in sample}
-        if len(counts) == 1 and counts.pop() > 0:
+        counts = [
+            len(fields)
+            for ln in sample
+            if len(fields := split_fields(ln, sep)) > 1 and _is_numeric_row(fields)
+        ]
+        top = max(set(counts), key=counts.count) if counts else 0
+        if top > 1 and counts.count(top) > 0.5 * len(counts):
             return sep
     return None
 
@@ -107,7 +102,7 @@ def _is_numeric_row(fields: list[str]) -> bool:
 def _find_table(lines: list[str], sep: str | None) -> int:
     """Index of the column-header line: the last non-numeric line before numeric rows."""
     for i, line in enumerate(lines):
-        if _is_numeric_row(_split(line, sep)) and line.strip():
+        if _is_numeric_row(split_fields(line, sep)) and line.strip():
             return i - 1
     return len(lines)
 
@@ -115,22 +110,6 @@ def _find_table(lines: list[str], sep: str | None) -> int:
 def _name_unit(field: str) -> tuple[str, str]:
     m = re.match(r"^(.*?)\s*[\[(]([^\])]*)[\])]\s*$", field)
     return (m.group(1).strip(), m.group(2).strip()) if m else (field.strip(), "")
-
-
-def _to_float(rows: list[list[str]], decimal_comma: bool, path: Path, first_line: int):
-    try:
-        if decimal_comma:
-            rows = [[f.replace(",", ".") for f in r] for r in rows]
-        return np.array([[float(f) if f else np.nan for f in r] for r in rows], dtype=np.float64)
-    except ValueError:
-        for k, r in enumerate(rows):
-            try:
-                [float(f) for f in r if f]
-            except ValueError:
-                raise RecordingFormatError(
-                    f"{path}: line {first_line + k + 1}: expected numbers; got {r!r}."
-                ) from None
-        raise
 
 
 def _uniform_time(path: Path, t: np.ndarray, quirks: list[str]) -> tuple[float, np.ndarray | None]:
@@ -159,27 +138,93 @@ def _uniform_time(path: Path, t: np.ndarray, quirks: list[str]) -> tuple[float, 
     return fs, t[0] + np.arange(int(np.floor((t[-1] - t[0]) * fs)) + 1) / fs
 
 
-def read_delimited(path: Path, *, fs_hz: float | None = None) -> Recording:
-    """CSV/TXT with an optional header block, a header row, and a time column or a rate key."""
-    text, enc = _decode(path)
-    lines = [ln for ln in text.splitlines()]
+def _head_and_sep(path: Path, raw: bytes) -> tuple[Head, str | None, int]:
+    """Decoded head, separator and the index of the column-header line (-1: none)."""
+    head = split_head(path, raw)
+    lines = head.lines
     if not any(ln.strip() for ln in lines):
-        raise RecordingFormatError(f"{path}: empty file.")
-    sep = _sniff(lines)
-    head = _find_table(lines, sep)
-    if head >= len(lines) - 1:
-        raise RecordingFormatError(f"{path}: no numeric data rows found.")
-    quirks = [] if enc.startswith("utf-8") else [f"text encoding {enc}"]
-    pairs = _header_pairs(lines[: max(head, 0)])
-    names = _split(lines[head], sep) if head >= 0 else []
-    rows = [_split(ln, sep) for ln in lines[head + 1 :] if ln.strip()]
-    width = max(len(r) for r in rows)
-    rows = [r + [""] * (width - len(r)) for r in rows]
-    decimal_comma = sep != "," and any("," in f for f in rows[0])
+        raise RecordingFormatError(f"{path}: empty file; expected a header and numeric rows.")
+    sample = lines[:-1] if head.whole and len(lines) > 2 else lines
+    sep = _sniff(sample)
+    at = _find_table(lines, sep)
+    if at >= len(lines) - 1 or (at == len(lines) - 2 and not lines[-1].strip()):
+        raise RecordingFormatError(
+            f"{path}: expected rows of numbers after the header; found none in the first "
+            f"{len(lines)} lines."
+        )
+    return head, sep, at
+
+
+def _drop_partial_last(data: np.ndarray, head: Head, sep, width: int, quirks: list[str]):
+    """A partly filled last line (catman-style exports) is dropped, and said so."""
+    n_last = len(split_fields(head.last_line, sep))
+    if data.shape[0] > 1 and n_last < width:
+        quirks.append(f"last line partly filled ({n_last} of {width} fields): dropped")
+        return data[:-1]
+    return data
+
+
+def _numeric_block(path: Path, raw: bytes, head: Head, sep, at: int, quirks: list[str]):
+    """Column names and the float matrix of a delimited file."""
+    names = split_fields(head.lines[at], sep) if at >= 0 else []
+    first = next(k for k in range(at + 1, len(head.lines)) if head.lines[k].strip())
+    first_fields = split_fields(head.lines[first], sep)
+    if len(names) > len(first_fields):
+        raise RecordingFormatError(
+            f"{path}: line {at + 1} names {len(names)} columns; expected as many fields in "
+            f"every row, found {len(first_fields)} on line {first + 1}."
+        )
+    width = len(first_fields)
+    decimal_comma = sep != "," and any("," in f for f in first_fields)
     if decimal_comma:
         quirks.append("decimal comma")
-    data = _to_float(rows, decimal_comma, path, head + 1)
-    names = (names + [f"ch{k + 1}" for k in range(len(names), width)])[:width]
+    data = parse_block(
+        path,
+        raw[head.offsets[at + 1] :],
+        sep=sep,
+        decimal_comma=decimal_comma,
+        width=width,
+        first_line=at + 2,
+    )
+    data = _drop_partial_last(data, head, sep, width, quirks)
+    names = names + [""] * (width - len(names))
+    keep = [k for k in range(width) if names[k] or not np.isnan(data[:, k]).all()]
+    if len(keep) < width:
+        quirks.append(f"{width - len(keep)} unnamed empty column(s) (trailing separators) dropped")
+    data, names = data[:, keep], [names[k] or f"ch{k + 1}" for k in keep]
+    n_nan = int(np.isnan(data).sum())
+    if n_nan:
+        quirks.append(f"{n_nan} empty or missing fields read as NaN (dropouts)")
+    return names, data
+
+
+def _rate(path: Path, pairs: dict, fs_hz: float | None) -> tuple[float, str]:
+    header_fs = _lookup(pairs, "fs_hz")
+    fs = fs_hz if fs_hz is not None else (parse_header_value(header_fs) if header_fs else None)
+    if fs is None:
+        raise RecordingFormatError(
+            f"{path}: no time column and no sampling-rate key in the header; give the "
+            "sampling rate (--fs-hz, or fs_hz in the channel map). It is never guessed."
+        )
+    if not (np.isfinite(fs) and fs > 0):
+        raise RecordingFormatError(
+            f"{path}: header key {header_fs!r}: expected a positive sampling rate in Hz; "
+            f"found {fs:g}."
+        )
+    return fs, "argument" if fs_hz is not None else "header"
+
+
+def read_delimited(path: Path, *, fs_hz: float | None = None) -> Recording:
+    """CSV/TXT with an optional header block, a header row, and a time column or a rate key.
+
+    The head (header block and column names) is read line by line; the numeric block goes to
+    pandas' C parser (:func:`~shearer_doe.io.text_block.parse_block`).
+    """
+    raw = path.read_bytes()
+    head, sep, at = _head_and_sep(path, raw)
+    quirks = [] if head.encoding == "utf-8" else [f"text encoding {head.encoding}"]
+    pairs = _header_pairs(head.lines[: max(at, 0)])
+    names, data = _numeric_block(path, raw, head, sep, at, quirks)
     parsed = [_name_unit(n) for n in names]
     unit_default = _lookup(pairs, "unit") or ""
     time_idx = next(
@@ -196,23 +241,18 @@ def read_delimited(path: Path, *, fs_hz: float | None = None) -> Recording:
         fs, grid = _uniform_time(path, t, quirks)
         fs_src = "time column"
     else:
-        header_fs = _lookup(pairs, "fs_hz")
-        fs = fs_hz if fs_hz is not None else (parse_header_value(header_fs) if header_fs else None)
-        if fs is None:
-            raise RecordingFormatError(
-                f"{path}: no time column and no sampling-rate key in the header; give the "
-                "sampling rate (--fs-hz, or fs_hz in the channel map). It is never guessed."
-            )
-        fs_src = "argument" if fs_hz is not None else "header"
+        fs, fs_src = _rate(path, pairs, fs_hz)
     quirks.append(f"sampling rate {fs:g} Hz from the {fs_src}")
     channels = []
     for k, (name, unit) in enumerate(parsed):
         if k == time_idx:
             continue
-        y = data[:, k]
-        if grid is not None:
-            y = np.interp(grid, t, y)
+        y = data[:, k] if grid is None else np.interp(grid, t, data[:, k])
         channels.append(Channel(name or f"ch{k + 1}", y, fs, unit=unit or unit_default))
+    if not channels:
+        raise RecordingFormatError(
+            f"{path}: expected at least one data column besides the time column; found none."
+        )
     return Recording(tuple(channels), format="text", quirks=tuple(quirks))
 
 
@@ -234,37 +274,79 @@ def _lvm_blocks(lines: list[str]) -> tuple[dict, dict, int]:
     return file_head, chan_head, ends[1] + 1
 
 
+def _lvm_python_rows(path: Path, lines: list[str], sep: str, n_ch: int, comma: bool):
+    """Rows of a multi-segment LVM (headers between the blocks): the slow, tolerant path."""
+    rows = []
+    for ln in lines:
+        fields = [v.strip() for v in ln.split(sep)]
+        values = fields[1 : 1 + n_ch]
+        x_ok = not fields[0] or _NUMBER.match(fields[0])  # header keys sit in the X column
+        if x_ok and len(values) == n_ch and all(_NUMBER.match(v) for v in values):
+            rows.append([float(v.replace(",", ".") if comma else v) for v in values])
+    return np.array(rows, dtype=np.float64).reshape(-1, n_ch)
+
+
+def _lvm_data(path: Path, raw: bytes, head: Head, names_at: int, sep: str, n_ch: int, comma):
+    """The data rows after the names line: C parser, or the tolerant path for multi-segment
+    files (a second header block inside the data)."""
+    lines = head.lines[names_at + 1 :]
+    first = next((ln for ln in lines if ln.strip()), "")
+    width = max(len(first.split(sep)), n_ch + 1)
+    try:
+        data = parse_block(
+            path,
+            raw[head.offsets[names_at + 1] :],
+            sep=sep,
+            decimal_comma=comma,
+            width=width,
+            first_line=names_at + 2,
+            usecols=list(range(1, 1 + n_ch)),
+        )
+    except RecordingFormatError:
+        if not head.whole:
+            text = raw[head.offsets[names_at + 1] :].decode(head.encoding, errors="replace")
+            lines = text.splitlines()
+        data = _lvm_python_rows(path, lines, sep, n_ch, comma)
+        return data, ["segment headers inside the data: numeric rows of every segment read"]
+    n_last = len(head.last_line.split(sep))
+    if data.shape[0] > 1 and n_last < n_ch + 1:
+        return data[:-1], [f"last line partly filled ({n_last} of {width} fields): dropped"]
+    return data, []
+
+
 def read_lvm(path: Path, *, fs_hz: float | None = None) -> Recording:
     """LabVIEW Measurement file (single- or multi-segment, X column or not, decimal comma).
 
     Every data row in the file is read, whatever the ``Samples`` header says (real files append
-    blocks under one header); the difference is reported as a quirk.
+    blocks under one header); the difference is reported as a quirk. The rows go to pandas' C
+    parser; a file with segment headers between its blocks falls back to a line filter.
     """
-    text, _ = _decode(path)
-    lines = text.splitlines()
+    raw = path.read_bytes()
+    head = split_head(path, raw)
+    lines = head.lines
     if not lines or not lines[0].startswith("LabVIEW Measurement"):
         raise RecordingFormatError(
-            f"{path}: not a LabVIEW measurement file (first line "
-            f"{lines[0][:40] if lines else ''!r})."
+            f"{path}: not a LabVIEW measurement file; expected 'LabVIEW Measurement' on line 1, "
+            f"found {lines[0][:40] if lines else ''!r}."
         )
     try:
         file_head, chan_head, names_at = _lvm_blocks(lines)
     except RecordingFormatError as exc:
         raise RecordingFormatError(f"{path}: {exc}.") from None
+    if names_at >= len(lines):
+        raise RecordingFormatError(f"{path}: expected a channel-names line after the header.")
     sep = "," if file_head.get("Separator", "Tab").lower().startswith("comma") else "\t"
     comma = file_head.get("Decimal_Separator", ".") == ","
     names = [n for n in lines[names_at].split(sep)[1:] if n and n != "Comment"]
     n_ch = len(names)
-    rows = []
-    for ln in lines[names_at + 1 :]:
-        fields = ln.split(sep)
-        values = fields[1 : 1 + n_ch]
-        if len(values) == n_ch and all(_NUMBER.match(v.strip()) for v in values):
-            rows.append([v.strip() for v in values])
-    if not rows:
-        raise RecordingFormatError(f"{path}: no data rows after the header.")
-    data = _to_float(rows, comma, path, names_at + 1)
-    quirks = ["decimal comma"] if comma else []
+    if not n_ch:
+        raise RecordingFormatError(
+            f"{path}: line {names_at + 1}: expected channel names; found {lines[names_at]!r}."
+        )
+    data, quirks = _lvm_data(path, raw, head, names_at, sep, n_ch, comma)
+    if not data.shape[0]:
+        raise RecordingFormatError(f"{path}: expected data rows after the header; found none.")
+    quirks = (["decimal comma"] if comma else []) + quirks
     said = [int(s) for s in chan_head.get("Samples", [])[:n_ch] if s.strip().isdigit()]
     if said and said[0] != data.shape[0]:
         quirks.append(
@@ -276,7 +358,8 @@ def read_lvm(path: Path, *, fs_hz: float | None = None) -> Recording:
     if not deltas or deltas[0] is None or deltas[0] <= 0:
         if fs_hz is None:
             raise RecordingFormatError(
-                f"{path}: no Delta_X in the channel header; give the sampling rate (--fs-hz)."
+                f"{path}: expected a positive Delta_X in the channel header; found "
+                f"{delta_text!r}. Give the sampling rate (fs_hz)."
             )
         fs = fs_hz
     else:
