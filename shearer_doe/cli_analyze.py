@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from shearer_doe._options import GOALS, POOL_RULES, SN_KINDS
-from shearer_doe.errors import ConfigError
+from shearer_doe.errors import ConfigError, InvalidParameterError
 
 __all__ = ["add_analyze_command"]
 
@@ -17,18 +17,28 @@ def _split(text: str | None) -> list[str] | None:
     return None if text is None else [t.strip() for t in text.split(",") if t.strip()]
 
 
+def _settings(args: argparse.Namespace, cls):
+    """The analysis settings; a bad combination names the flag (``--target`` ...)."""
+    try:
+        return cls(
+            goal=args.goal,
+            target=args.target,
+            sn=args.sn,
+            pool=args.pool,
+            alpha=args.alpha,
+            confirmation_runs=args.confirmation_runs,
+        )
+    except InvalidParameterError as exc:
+        name = str(exc).split("`")[1] if str(exc).count("`") >= 2 else ""
+        flag = f"--{name.replace('_', '-')}: " if name else ""
+        raise ConfigError(f"{flag}{exc}") from None
+
+
 def _run(args: argparse.Namespace) -> int:
     from shearer_doe import report, workflow
     from shearer_doe.analysis.summary import AnalysisSettings, contribution_matrix
 
-    settings = AnalysisSettings(
-        goal=args.goal,
-        target=args.target,
-        sn=args.sn,
-        pool=args.pool,
-        alpha=args.alpha,
-        confirmation_runs=args.confirmation_runs,
-    )
+    settings = _settings(args, AnalysisSettings)
     if args.plan or args.responses:
         if not (args.plan and args.responses) or args.table:
             raise ConfigError(

@@ -95,6 +95,8 @@ def add_signal_commands(sub: argparse._SubParsersAction) -> None:
 
 
 def _ingest(args: argparse.Namespace) -> int:
+    """Exit 0 when every run was ingested, 1 when some were bad (they are in bad_runs.csv)."""
+    import sys
     from pathlib import Path
 
     from shearer_doe.ingest import ingest_experiment
@@ -120,6 +122,17 @@ def _ingest(args: argparse.Namespace) -> int:
     for _, row in result.bad_runs.iterrows():
         print(f"bad run {row['run']} ({row['file']}): {row['reason']}")
     print(f"wrote {out / 'responses.csv'}, {out / 'responses_long.csv'}, {out / 'bad_runs.csv'}")
+    if not result.bad_runs.empty:
+        named = ", ".join(
+            f"{r} ({f})" if f else str(r)
+            for r, f in zip(result.bad_runs["run"], result.bad_runs["file"], strict=True)
+        )
+        print(
+            f"{len(result.bad_runs)} of {good + len(result.bad_runs)} runs bad: {named}; "
+            f"reasons in {out / 'bad_runs.csv'}",
+            file=sys.stderr,
+        )
+        return 1
     print(
         f"next: shearer-doe analyze --plan {out / 'plan.csv'} --responses "
         f"{out / 'responses.csv'} -o {out / 'analysis'}"

@@ -18,6 +18,7 @@ __all__ = [
     "analyze_table",
     "plan_experiment",
     "run_experiment",
+    "unique_runs",
     "write_experiment_plan",
     "write_responses",
 ]
@@ -103,6 +104,7 @@ def analyze_table(
     if (response is None) == (replicates is None):
         raise ConfigError("give exactly one of --response and --replicates.")
     table = read_table(path)
+    unique_runs(table, path)
     design = _design_or_config_error(path, lambda: design_from_columns(table, columns, empty=empty))
     ycols = [response] if response is not None else list(replicates or [])
     y = numeric_columns(table, ycols, path).to_numpy()
@@ -129,6 +131,27 @@ def _plan_observations(plan: pd.DataFrame, resp: pd.DataFrame, names: list[str])
     return merged.reset_index(drop=True), {n: merged[[n]].to_numpy(dtype=float) for n in names}
 
 
+def unique_runs(table: pd.DataFrame, path: str | Path) -> None:
+    """Refuse a table with two rows for one run (line numbers count the header as line 1).
+
+    Raises
+    ------
+    ConfigError
+        Naming the file, the line of the second row and the run.
+    """
+    if "run" not in table.columns:
+        return
+    dup = table["run"].duplicated(keep="first").to_numpy().nonzero()[0]
+    if dup.size:
+        k = int(dup[0])
+        run = table["run"].iloc[k]
+        first = int((table["run"] == run).to_numpy().nonzero()[0][0])
+        raise ConfigError(
+            f"{path}: line {k + 2}: run {run!r} appears again (first on line {first + 2}); "
+            "expected one row per run."
+        )
+
+
 def analyze_plan(
     plan_path: str | Path,
     responses_path: str | Path,
@@ -147,6 +170,7 @@ def analyze_plan(
     for path, t in ((plan_path, plan), (responses_path, resp)):
         if "run" not in t.columns:
             raise ConfigError(f"{path}: needs a `run` column; got {list(t.columns)}.")
+        unique_runs(t, path)
     if responses is None:
         responses = [
             c

@@ -9,6 +9,7 @@ import pytest
 from nptdms import TdmsFile
 
 from shearer_doe.cli import main
+from shearer_doe.errors import ConfigError
 from shearer_doe.ingest import ingest_experiment
 from shearer_doe.signals.recording import STANDARD_GRAVITY_M_S2
 from shearer_doe.synthetic import SENSITIVITY_MV_PER_G, write_example_dataset
@@ -109,11 +110,31 @@ def test_config_errors_exit_2_and_write_nothing(tmp_path, capsys):
         assert not out.exists()
 
 
-def test_paths_stay_inside_the_dataset_folder(tmp_path):
+@pytest.mark.parametrize(
+    "pattern", ["../../run{run:02d}.tdms", "/etc/passwd", "sub/../../run{run:02d}.tdms"]
+)
+def test_paths_stay_inside_the_dataset_folder(tmp_path, pattern):
     exp = write_example_dataset(THESIS, tmp_path / "d", fmt="tdms", duration_s=2.5)
-    _edit(exp, 'pattern = "run{run:02d}.tdms"', 'pattern = "../../run{run:02d}.tdms"')
-    r = ingest_experiment(exp)
-    assert len(r.bad_runs) == 16 and "outside the dataset folder" in r.bad_runs["reason"][0]
+    _edit(exp, 'pattern = "run{run:02d}.tdms"', f'pattern = "{pattern}"')
+    with pytest.raises(ConfigError, match=r"`lab.pattern` must name files inside") as info:
+        ingest_experiment(exp)
+    assert str(exp) in str(info.value) and "run 1 gives" in str(info.value)
+
+
+def test_ingest_exit_codes_0_all_good_1_some_bad(tmp_path, capsys):
+    exp = write_example_dataset(THESIS, tmp_path / "d", fmt="tdms", duration_s=2.5)
+    assert main(["ingest", str(exp), "-o", str(tmp_path / "ok")]) == 0
+    assert capsys.readouterr().err == ""
+    lab = exp.parent / "lab"
+    (lab / "run05.tdms").write_bytes(b"garbage" * 100)
+    (lab / "run07.tdms").write_bytes((lab / "run07.tdms").read_bytes()[:3000])  # truncated
+    out = tmp_path / "some"
+    assert main(["ingest", str(exp), "-o", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "2 of 16 runs bad: 5 (run05.tdms), 7 (run07.tdms)" in err
+    bad = pd.read_csv(out / "bad_runs.csv")
+    assert bad["run"].tolist() == [5, 7] and "truncated TDMS" in bad["reason"][1]
+    assert len(pd.read_csv(out / "responses.csv")) == 14  # the good runs are kept
 
 
 def test_cli_ingest_then_analyze(tmp_path, capsys):

@@ -6,11 +6,13 @@ many responses side by side (every boot x axis x metric of a vibration test).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
+from shearer_doe._options import GOALS
 from shearer_doe.analysis.anova import AnovaResult, anova, as_observations
 from shearer_doe.analysis.design_table import DesignTable
 from shearer_doe.analysis.prediction import Prediction, predict_optimum
@@ -48,6 +50,18 @@ class AnalysisSettings:
     confirmation_runs: int = 1
 
     def __post_init__(self) -> None:
+        if self.goal not in GOALS:
+            raise InvalidParameterError(f"`goal` must be one of {list(GOALS)}; got {self.goal!r}.")
+        if self.target is not None:
+            if self.goal != "nominal":
+                raise InvalidParameterError(
+                    f"`target` applies only to goal 'nominal'; got goal {self.goal!r} with "
+                    f"target {self.target!r}."
+                )
+            if not math.isfinite(self.target):
+                raise InvalidParameterError(
+                    f"`target` must be a finite number; got {self.target!r}."
+                )
         if not 0 < self.alpha < 1:
             raise InvalidParameterError(f"`alpha` must be in (0, 1); got {self.alpha!r}.")
         if not isinstance(self.confirmation_runs, int) or self.confirmation_runs < 1:

@@ -150,10 +150,21 @@ def _files(spec: ExperimentSpec, lab: dict, folder: Path, runs: list[int]) -> di
     if "recordings" in lab:
         from shearer_doe.io.tables import read_table
 
-        table = read_table(folder / lab["recordings"])
+        table = read_table(folder / str(lab["recordings"]))
         if not {"run", "file"} <= set(table.columns):
             raise _err(spec.source, "recordings", "must name a table with columns run, file.")
-        return {int(r): str(f) for r, f in zip(table["run"], table["file"], strict=True)}
+        try:
+            runs_listed = [int(r) for r in table["run"]]
+        except (TypeError, ValueError):
+            raise _err(
+                spec.source, "recordings", f"must list integer runs; got {list(table['run'])[:5]}."
+            ) from None
+        if len(set(runs_listed)) != len(runs_listed):
+            dup = next(r for r in runs_listed if runs_listed.count(r) > 1)
+            raise _err(
+                spec.source, "recordings", f"lists run {dup} twice; expected one file per run."
+            )
+        return dict(zip(runs_listed, (str(f) for f in table["file"]), strict=True))
     pattern = str(lab.get("pattern", "run{run:02d}.h5"))
     try:
         return {r: pattern.format(run=r) for r in runs}
@@ -194,9 +205,23 @@ def load_dataset(spec: ExperimentSpec, runs: list[int]) -> DatasetSpec:
         metrics = MetricSettings(**raw_metrics)
     except (TypeError, InvalidParameterError) as exc:
         raise _err(spec.source, "processing", f"is invalid: {exc}") from None
-    return DatasetSpec(
-        folder, _files(spec, lab, folder, runs), chans, processing, metrics, lab.get("fs_hz")
-    )
+    files = _files(spec, lab, folder, runs)
+    _inside(spec.source, lab, folder, files)
+    return DatasetSpec(folder, files, chans, processing, metrics, lab.get("fs_hz"))
+
+
+def _inside(source: str, lab: dict, folder: Path, files: dict[int, str]) -> None:
+    """Every recording path must stay inside the dataset folder (no ``..``, no absolute path)."""
+    key = "recordings" if "recordings" in lab else "pattern"
+    root = folder.resolve()
+    for run, name in files.items():
+        if Path(name).is_absolute() or not (folder / name).resolve().is_relative_to(root):
+            raise _err(
+                source,
+                key,
+                f"must name files inside the dataset folder {folder}; run {run} gives "
+                f"{name!r}, which lies outside it.",
+            )
 
 
 def _scale(ch: Channel, m: ChannelMap) -> tuple[np.ndarray, str]:

@@ -224,7 +224,7 @@ def numeric_columns(table: pd.DataFrame, columns: list[str], path: str | Path) -
         if bad.any():
             row = int(bad.to_numpy().nonzero()[0][0])
             raise ConfigError(
-                f"{path}: line {row + 2}, column {c!r}: expected a number; "
+                f"{path}: line {row + 2}, column {c!r}: expected a finite number; "
                 f"got {table[c].iloc[row]!r}."
             )
         out[c] = values.astype(float)
