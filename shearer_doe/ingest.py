@@ -12,20 +12,31 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from shearer_doe.design.plan import Plan, make_plan
 from shearer_doe.errors import InvalidParameterError, RecordingFormatError
 from shearer_doe.io.config import load_experiment
-from shearer_doe.io.dataset import BOOTS, DatasetSpec, load_dataset, map_channels
+from shearer_doe.io.dataset import BOOTS, DatasetSpec, load_dataset, map_channels, map_streams
 from shearer_doe.io.readers import read_recording
 from shearer_doe.io.streams import STREAMABLE, stream_recording
-from shearer_doe.signals.checks import check_channel, preprocess, steady_window
+from shearer_doe.signals.checks import (
+    check_channel,
+    findings,
+    preprocess,
+    rule_window,
+    running_window_samples,
+    steady_window,
+    summarize_chunks,
+    window_from_block_power,
+)
 from shearer_doe.signals.metrics import (
     CHUNK_SAMPLES,
     MetricSettings,
     channel_metrics,
     metrics_from_chunks,
+    resultant_from_chunks,
     resultant_metrics,
 )
 from shearer_doe.signals.recording import Channel
@@ -37,6 +48,7 @@ __all__ = [
     "ingest_experiment",
     "ingest_run",
     "responses_from_recordings",
+    "streams_run",
     "wide_name",
 ]
 
@@ -110,8 +122,60 @@ def _prepare(chans: list[Channel], ds: DatasetSpec) -> tuple[list[Channel], list
     return cut, notes, (t0 + ds.processing.discard_s, t1 + ds.processing.discard_s)
 
 
+def _metric_rows(base: dict, metrics: dict[str, dict], resultants: dict[str, dict], settings):
+    """Tidy rows: every metric of every channel, then the triaxial resultant of each boot."""
+    rows = []
+
+    def row(boot, axis, key, value, unit):
+        rows.append(
+            {
+                **base,
+                "boot": boot,
+                "axis": axis,
+                "metric": key,
+                "value": value,
+                "unit": unit,
+                "settings": settings,
+            }
+        )
+
+    for name, m in metrics.items():
+        boot, axis = name.rsplit("_", 1)
+        for key in METRICS:
+            row(boot, axis, key, m[key], _UNITS.get(key, ""))
+        for key, value in _band_metrics(m).items():
+            row(boot, axis, key, value, "m/s^2")
+    for boot, r in resultants.items():
+        for key, value in r.items():
+            row(boot, "resultant", key, value, "m/s^2")
+    return rows
+
+
+def _triaxial(names) -> dict[str, list[str]]:
+    """Boots whose three axes are all mapped: boot -> channel names x, y, z."""
+    have = set(names)
+    return {b: [f"{b}_{a}" for a in "xyz"] for b in BOOTS if all(f"{b}_{a}" in have for a in "xyz")}
+
+
+def _settings_json(ds: DatasetSpec) -> str:
+    return json.dumps(
+        {"processing": ds.processing.to_dict(), "metrics": ds.metrics.to_dict()}, sort_keys=True
+    )
+
+
+def streams_run(path: Path, ds: DatasetSpec) -> bool:
+    """Whether a run is ingested chunk by chunk (bounded memory): a streamable format (HDF5,
+    TDMS) and processing that needs no whole signal (no filter, resampling or detrend)."""
+    p = ds.processing
+    whole = p.highpass_hz or p.lowpass_hz or p.resample_hz or p.detrend != "none"
+    return path.suffix.lower() in STREAMABLE and not whole
+
+
 def ingest_run(run: int, ds: DatasetSpec) -> tuple[list[dict], list[str]]:
     """Tidy metric rows of one run and its notes.
+
+    HDF5 and TDMS runs without filters, resampling or detrending are read chunk by chunk
+    (:func:`streams_run`), with the same numbers as the in-memory path.
 
     Raises
     ------
@@ -120,63 +184,131 @@ def ingest_run(run: int, ds: DatasetSpec) -> tuple[list[dict], list[str]]:
     """
     path = ds.path_of(run)
     fs_default = ds.fs_hz or next((m.fs_hz for m in ds.channels if m.fs_hz), None)
-    rec = read_recording(path, fs_hz=fs_default)
-    chans, notes = map_channels(rec, ds.channels)
     try:
-        cut, more, (t0, t1) = _prepare(chans, ds)
+        if streams_run(path, ds):
+            return _ingest_streamed(run, path, fs_default, ds)
+        return _ingest_in_memory(run, path, fs_default, ds)
     except InvalidParameterError as exc:
         raise RecordingFormatError(str(exc)) from None
-    notes = list(rec.quirks) + notes + more
-    settings = json.dumps(
-        {"processing": ds.processing.to_dict(), "metrics": ds.metrics.to_dict()}, sort_keys=True
-    )
-    base = {"run": run, "t0_s": t0, "t1_s": t1, "source": str(path), "sha256": rec.sha256}
-    rows = []
-    for ch in cut:
-        m = channel_metrics(ch, ds.metrics)
-        boot, axis = ch.name.rsplit("_", 1)
-        for key in METRICS:
-            rows.append(
-                {
-                    **base,
-                    "boot": boot,
-                    "axis": axis,
-                    "metric": key,
-                    "value": m[key],
-                    "unit": _UNITS.get(key, ""),
-                    "settings": settings,
-                }
-            )
-        for key, value in _band_metrics(m).items():
-            rows.append(
-                {
-                    **base,
-                    "boot": boot,
-                    "axis": axis,
-                    "metric": key,
-                    "value": value,
-                    "unit": "m/s^2",
-                    "settings": settings,
-                }
-            )
+
+
+def _ingest_in_memory(run: int, path: Path, fs_default, ds: DatasetSpec):
+    rec = read_recording(path, fs_hz=fs_default)
+    chans, notes = map_channels(rec, ds.channels)
+    cut, more, (t0, t1) = _prepare(chans, ds)
+    metrics = {ch.name: channel_metrics(ch, ds.metrics) for ch in cut}
     by_name = {c.name: c for c in cut}
-    for boot in BOOTS:
-        axes = [by_name.get(f"{boot}_{a}") for a in "xyz"]
-        if all(a is not None for a in axes):
-            r = resultant_metrics(*(a.data for a in axes))
-            for key, value in r.items():
-                rows.append(
-                    {
-                        **base,
-                        "boot": boot,
-                        "axis": "resultant",
-                        "metric": key,
-                        "value": value,
-                        "unit": "m/s^2",
-                        "settings": settings,
-                    }
-                )
-    return rows, notes
+    resultants = {
+        boot: resultant_metrics(*(by_name[n].data for n in names))
+        for boot, names in _triaxial(by_name).items()
+    }
+    base = {"run": run, "t0_s": t0, "t1_s": t1, "source": str(path), "sha256": rec.sha256}
+    return _metric_rows(base, metrics, resultants, _settings_json(ds)), [
+        *rec.quirks,
+        *notes,
+        *more,
+    ]
+
+
+def _sliced(chunks, start: int, stop: int):
+    """Samples ``[start, stop)`` of a chunk stream, as a chunk stream."""
+
+    def sliced():
+        pos = 0
+        it = iter(chunks())
+        try:
+            for c in it:
+                lo, hi = max(start - pos, 0), min(stop - pos, c.size)
+                if hi > lo:
+                    yield c[lo:hi]
+                pos += c.size
+                if pos >= stop:
+                    break
+        finally:
+            getattr(it, "close", lambda: None)()
+
+    return sliced
+
+
+def _block_power(st, start: int, n: int, w: int) -> np.ndarray:
+    """Per window of ``w`` samples, the sum of squares about the mean of ``[start, start+n)``."""
+    part = _sliced(st.chunks, start, start + n)
+    mean = sum(float(c.sum()) for c in part()) / n
+    k = n // w
+    sums = np.zeros(k)
+    pos = 0
+    for c in _sliced(st.chunks, start, start + k * w)():
+        d2 = (c - mean) ** 2
+        idx = (pos + np.arange(c.size)) // w
+        sums += np.bincount(idx, weights=d2, minlength=k)[:k]
+        pos += c.size
+    return sums
+
+
+def _streamed_window(streams, ds: DatasetSpec) -> tuple[int, int, float, float]:
+    """Sample range ``[a, b)`` of the steady window and its times (processed-signal clock)."""
+    spec = ds.processing
+    fs = streams[0].fs_hz
+    d0 = round(spec.discard_s * fs)
+    n = streams[0].n_samples - d0
+    if spec.window == "running-rms":
+        w = running_window_samples(n, fs, spec)
+        power = sum(_block_power(st, d0, n, w) for st in streams) / w
+        t0, t1 = window_from_block_power(power, w, fs, spec)
+    else:
+        t0, t1 = rule_window(n, fs, spec)
+    return d0 + round(t0 * fs), d0 + round(t1 * fs), t0, t1
+
+
+def _ingest_streamed(run: int, path: Path, fs_default, ds: DatasetSpec):
+    rec = stream_recording(path, fs_hz=fs_default)
+    streams, notes = map_streams(rec, ds.channels)
+    band = ds.metrics.velocity_band_hz[1]
+    found = [
+        f
+        for st in streams
+        for f in findings(st.name, summarize_chunks(st.chunks), st.fs_hz, band_hz=band)
+    ]
+    fatal = [f.message for f in found if f.fatal]
+    if fatal:
+        raise RecordingFormatError("; ".join(fatal))
+    d0 = {round(ds.processing.discard_s * st.fs_hz) for st in streams}
+    if len({(st.fs_hz, st.n_samples) for st in streams}) != 1 or len(d0) != 1:
+        raise RecordingFormatError(
+            "channels differ in rate or length; set "
+            "lab.processing.resample_hz to bring them to one rate"
+        )
+    a, b, t0, t1 = _streamed_window(streams, ds)
+    fs = streams[0].fs_hz
+    cut = {st.name: _sliced(st.chunks, a, b) for st in streams}
+    metrics = {
+        name: metrics_from_chunks(
+            chunks, fs, n_samples=b - a, unit="m/s^2", name=name, settings=ds.metrics
+        )
+        for name, chunks in cut.items()
+    }
+    resultants = {
+        boot: resultant_from_chunks(
+            [cut[n] for n in names],
+            [metrics[n]["mean"] for n in names],
+            [metrics[n]["rms_ac"] for n in names],
+        )
+        for boot, names in _triaxial(cut).items()
+    }
+    discard = ds.processing.discard_s
+    base = {
+        "run": run,
+        "t0_s": t0 + discard,
+        "t1_s": t1 + discard,
+        "source": str(path),
+        "sha256": rec.sha256,
+    }
+    more = [f.message for f in found]
+    return _metric_rows(base, metrics, resultants, _settings_json(ds)), [
+        *rec.quirks,
+        *notes,
+        *more,
+    ]
 
 
 def _band_metrics(m: dict) -> dict[str, float]:

@@ -21,15 +21,22 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from shearer_doe.design.factors import ExperimentSpec
 from shearer_doe.errors import ConfigError, InvalidParameterError, RecordingFormatError
+from shearer_doe.io.streams import ChannelStream, RecordingStream
 from shearer_doe.signals.checks import ProcessingSpec
 from shearer_doe.signals.metrics import ACCEL_UNITS_TO_M_S2, MetricSettings
 from shearer_doe.signals.recording import STANDARD_GRAVITY_M_S2, Channel, Recording
 
-__all__ = ["BOOTS", "ChannelMap", "DatasetSpec", "load_dataset", "map_channels"]
+__all__ = [
+    "BOOTS",
+    "ChannelMap",
+    "DatasetSpec",
+    "load_dataset",
+    "map_channels",
+    "map_streams",
+    "scale_factor",
+]
 
 BOOTS = ("front_guide", "rear_guide", "front_flat", "rear_flat")
 AXES = ("x", "y", "z")
@@ -224,42 +231,95 @@ def _inside(source: str, lab: dict, folder: Path, files: dict[int, str]) -> None
             )
 
 
-def _scale(ch: Channel, m: ChannelMap) -> tuple[np.ndarray, str]:
-    """Data in m/s² with the map's sign; the double-scaling guard lives here."""
-    file_unit = ch.unit.strip().replace(" ", "")
-    is_volts = file_unit.lower() in VOLT_UNITS
-    is_accel = file_unit in ACCEL_UNITS_TO_M_S2 or file_unit.lower() == "g"
+def scale_factor(name: str, file_unit: str, m: ChannelMap) -> tuple[float, str]:
+    """Factor taking a file channel to m/s² with the map's sign; the double-scaling guard.
+
+    Returns
+    -------
+    (float, str)
+        The factor and what the channel was in (``"V"`` or its unit).
+
+    Raises
+    ------
+    RecordingFormatError
+        Scaled twice, volts without a sensitivity, or not an acceleration.
+    """
+    unit_key = file_unit.strip().replace(" ", "")
+    is_volts = unit_key.lower() in VOLT_UNITS
+    is_accel = unit_key in ACCEL_UNITS_TO_M_S2 or unit_key.lower() == "g"
     if m.sensitivity_mv_per_g or m.sensitivity_mv_per_m_s2:
         if is_accel:
             raise RecordingFormatError(
-                f"channel {ch.name!r} is already in {ch.unit}; a sensitivity would scale it twice."
+                f"channel {name!r} is already in {file_unit}; a sensitivity would scale it twice."
             )
-        if file_unit and not is_volts:
+        if unit_key and not is_volts:
             raise RecordingFormatError(
-                f"channel {ch.name!r} is in {ch.unit!r}, not volts; a sensitivity cannot apply."
+                f"channel {name!r} is in {file_unit!r}, not volts; a sensitivity cannot apply."
             )
-        volts = ch.data * (VOLT_UNITS.get(file_unit.lower(), 1.0))
+        volts = VOLT_UNITS.get(unit_key.lower(), 1.0)
         if m.sensitivity_mv_per_g:
             return m.sign * 1000 * volts / m.sensitivity_mv_per_g * STANDARD_GRAVITY_M_S2, "V"
         return m.sign * 1000 * volts / m.sensitivity_mv_per_m_s2, "V"
     if is_volts:
         raise RecordingFormatError(
-            f"channel {ch.name!r} is in volts; give its sensitivity "
+            f"channel {name!r} is in volts; give its sensitivity "
             "(sensitivity_mv_per_g or sensitivity_mv_per_m_s2)."
         )
-    unit = m.unit or ch.unit
+    unit = m.unit or file_unit
     key = unit.strip().replace(" ", "")
     factor = ACCEL_UNITS_TO_M_S2.get(key, ACCEL_UNITS_TO_M_S2.get(key.lower()))
     if factor is None:
         raise RecordingFormatError(
-            f"channel {ch.name!r} has unit {ch.unit!r}: not an acceleration; set `unit` or a "
+            f"channel {name!r} has unit {file_unit!r}: not an acceleration; set `unit` or a "
             "sensitivity in the channel map."
         )
-    if m.unit and file_unit and file_unit != m.unit.replace(" ", ""):
+    if m.unit and unit_key and unit_key != m.unit.replace(" ", ""):
         raise RecordingFormatError(
-            f"channel {ch.name!r}: the file says {ch.unit!r}, the map says {m.unit!r}."
+            f"channel {name!r}: the file says {file_unit!r}, the map says {m.unit!r}."
         )
-    return m.sign * ch.data * factor, unit
+    return m.sign * factor, unit
+
+
+def _check_rate(name: str, fs_hz: float, m: ChannelMap) -> None:
+    if m.fs_hz is not None and abs(m.fs_hz - fs_hz) > 1e-6 * m.fs_hz:
+        raise RecordingFormatError(
+            f"channel {name!r}: the file says {fs_hz:g} Hz, the channel map says {m.fs_hz:g} Hz."
+        )
+
+
+def _note(m: ChannelMap, was: str) -> str:
+    flipped = " (sign flipped)" if m.sign < 0 else ""
+    return f"{m.channel} -> {m.name}: from {was or 'unitless'}{flipped}"
+
+
+def map_streams(
+    rec: RecordingStream, maps: tuple[ChannelMap, ...]
+) -> tuple[list[ChannelStream], list[str]]:
+    """:func:`map_channels` for a streamed recording: chunks are scaled as they are read."""
+    by_name = {c.name: c for c in rec.select([m.channel for m in maps]).channels}
+    out, notes = [], []
+    for m in maps:
+        st = by_name[m.channel]
+        _check_rate(st.name, st.fs_hz, m)
+        factor, was = scale_factor(st.name, st.unit, m)
+        notes.append(_note(m, was))
+
+        def chunks(st=st, factor=factor):
+            return (c * factor for c in st.chunks())
+
+        out.append(
+            ChannelStream(
+                m.name,
+                st.fs_hz,
+                "m/s^2",
+                st.n_samples,
+                chunks,
+                st.start_s,
+                st.start_time,
+                dict(st.meta),
+            )
+        )
+    return out, notes
 
 
 def map_channels(rec: Recording, maps: tuple[ChannelMap, ...]) -> tuple[list[Channel], list[str]]:
@@ -273,15 +333,8 @@ def map_channels(rec: Recording, maps: tuple[ChannelMap, ...]) -> tuple[list[Cha
     out, notes = [], []
     for m in maps:
         ch = rec.channel(m.channel)
-        if m.fs_hz is not None and abs(m.fs_hz - ch.fs_hz) > 1e-6 * m.fs_hz:
-            raise RecordingFormatError(
-                f"channel {ch.name!r}: the file says {ch.fs_hz:g} Hz, the "
-                f"channel map says {m.fs_hz:g} Hz."
-            )
-        data, was = _scale(ch, m)
-        notes.append(
-            f"{m.channel} -> {m.name}: from {was or 'unitless'}"
-            f"{' (sign flipped)' if m.sign < 0 else ''}"
-        )
-        out.append(ch.replace(name=m.name, data=data, unit="m/s^2"))
+        _check_rate(ch.name, ch.fs_hz, m)
+        factor, was = scale_factor(ch.name, ch.unit, m)
+        notes.append(_note(m, was))
+        out.append(ch.replace(name=m.name, data=ch.data * factor, unit="m/s^2"))
     return out, notes

@@ -3,6 +3,7 @@ steady-state window. Pure functions on arrays; every setting is recorded in the 
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -12,11 +13,17 @@ from scipy import signal
 from shearer_doe.errors import InvalidParameterError
 
 __all__ = [
+    "ChannelSummary",
     "Finding",
     "ProcessingSpec",
     "check_channel",
+    "findings",
     "preprocess",
+    "rule_window",
+    "running_window_samples",
     "steady_window",
+    "summarize_chunks",
+    "window_from_block_power",
 ]
 
 
@@ -102,50 +109,98 @@ def _longest_run(mask: NDArray[np.bool_]) -> tuple[int, int]:
     return best
 
 
-def check_channel(
+@dataclass(frozen=True, slots=True)
+class ChannelSummary:
+    """What the checks need to know of a channel, gathered in two passes over its chunks.
+
+    Attributes
+    ----------
+    n, n_nonfinite, n_repeated, n_at_edge : int
+        Samples; NaN/inf samples; samples equal to the one before; samples within 1e-9 of the
+        range of the maximum or the minimum.
+    top, bottom, mean, rms_ac : float
+        Extremes, mean and the standard deviation (ddof = 0).
+    """
+
+    n: int
+    n_nonfinite: int
+    n_repeated: int
+    n_at_edge: int
+    top: float
+    bottom: float
+    mean: float
+    rms_ac: float
+
+
+def summarize_chunks(chunks: Callable[[], Iterable[NDArray]]) -> ChannelSummary:
+    """:class:`ChannelSummary` of a re-iterable stream of chunks (memory stays bounded)."""
+    n = bad = same = 0
+    top, bottom, shift, s1, s2 = -np.inf, np.inf, None, 0.0, 0.0
+    prev = None
+    for chunk in chunks():
+        x = np.asarray(chunk, dtype=np.float64)
+        if not x.size:
+            continue
+        n += x.size
+        bad += int(np.count_nonzero(~np.isfinite(x)))
+        joined = x if prev is None else np.r_[prev, x]
+        same += int(np.count_nonzero(np.diff(joined) == 0))
+        prev = x[-1:]
+        if bad:
+            continue
+        shift = float(x[0]) if shift is None else shift
+        d = x - shift
+        s1, s2 = s1 + float(d.sum()), s2 + float(np.dot(d, d))
+        top, bottom = max(top, float(x.max())), min(bottom, float(x.min()))
+    if bad or not n:
+        return ChannelSummary(n, bad, same, 0, top, bottom, np.nan, np.nan)
+    mean_d = s1 / n
+    span = top - bottom
+    at_edge = 0
+    if span > 0:
+        for chunk in chunks():
+            x = np.asarray(chunk, dtype=np.float64)
+            at_edge += int(np.count_nonzero(x >= top - 1e-9 * span))
+            at_edge += int(np.count_nonzero(x <= bottom + 1e-9 * span))
+    var = max(s2 / n - mean_d * mean_d, 0.0)
+    return ChannelSummary(n, bad, same, at_edge, top, bottom, shift + mean_d, var**0.5)
+
+
+def findings(
     name: str,
-    x: NDArray,
+    summary: ChannelSummary,
     fs_hz: float,
     *,
     band_hz: float | None = None,
     clip_fraction: float = 1e-3,
 ) -> list[Finding]:
     """Dropouts (NaN, stuck samples), clipping, DC offset and the fs / band plausibility."""
+    s = summary
+    if s.n_nonfinite:
+        return [Finding("nan", f"{name}: {s.n_nonfinite} NaN/inf samples (dropouts)", True)]
     out = []
-    bad = ~np.isfinite(x)
-    if bad.any():
-        out.append(Finding("nan", f"{name}: {int(bad.sum())} NaN/inf samples (dropouts)", True))
-        return out
-    if x.size > 2:
-        same = np.r_[False, np.diff(x) == 0]
-        stuck = int(np.sum(same))
-        if stuck > max(10, 0.01 * x.size):
-            out.append(
-                Finding(
-                    "stuck",
-                    f"{name}: {stuck} repeated samples "
-                    f"({stuck / x.size:.1%}; dropout or a dead sensor)",
-                    True,
-                )
+    if s.n > 2 and s.n_repeated > max(10, 0.01 * s.n):
+        out.append(
+            Finding(
+                "stuck",
+                f"{name}: {s.n_repeated} repeated samples "
+                f"({s.n_repeated / s.n:.1%}; dropout or a dead sensor)",
+                True,
             )
-    top, bottom = x.max(), x.min()
-    span = top - bottom
-    if span > 0:
-        at_edge = np.sum(x >= top - 1e-9 * span) + np.sum(x <= bottom + 1e-9 * span)
-        if at_edge > max(4, clip_fraction * x.size):
-            out.append(
-                Finding(
-                    "clipped",
-                    f"{name}: {int(at_edge)} samples at the range limits (clipping / overload)",
-                    True,
-                )
+        )
+    if s.top > s.bottom and s.n_at_edge > max(4, clip_fraction * s.n):
+        out.append(
+            Finding(
+                "clipped",
+                f"{name}: {s.n_at_edge} samples at the range limits (clipping / overload)",
+                True,
             )
-    rms_ac = float(np.std(x))
-    if rms_ac > 0 and abs(float(np.mean(x))) > 5 * rms_ac:
+        )
+    if s.rms_ac > 0 and abs(s.mean) > 5 * s.rms_ac:
         out.append(
             Finding(
                 "dc",
-                f"{name}: DC offset {np.mean(x):.3g} is over 5 x the ac RMS "
+                f"{name}: DC offset {s.mean:.3g} is over 5 x the ac RMS "
                 "(bias or overload?); removed before the metrics",
                 False,
             )
@@ -160,6 +215,19 @@ def check_channel(
             )
         )
     return out
+
+
+def check_channel(
+    name: str,
+    x: NDArray,
+    fs_hz: float,
+    *,
+    band_hz: float | None = None,
+    clip_fraction: float = 1e-3,
+) -> list[Finding]:
+    """:func:`findings` of an in-memory channel (same rules as the streamed path)."""
+    summary = summarize_chunks(lambda: iter([x]))
+    return findings(name, summary, fs_hz, band_hz=band_hz, clip_fraction=clip_fraction)
 
 
 def preprocess(x: NDArray, fs_hz: float, spec: ProcessingSpec) -> tuple[NDArray, float]:
@@ -200,24 +268,49 @@ def steady_window(power: NDArray, fs_hz: float, spec: ProcessingSpec) -> tuple[f
         When the rule finds no window of ``min_duration_s``.
     """
     n = power.size
-    duration = n / fs_hz
+    if spec.window != "running-rms":
+        return rule_window(n, fs_hz, spec)
+    w = running_window_samples(n, fs_hz, spec)
+    k = n // w
+    return window_from_block_power(power[: k * w].reshape(k, w).mean(axis=1), w, fs_hz, spec)
+
+
+def rule_window(n: int, fs_hz: float, spec: ProcessingSpec) -> tuple[float, float]:
+    """``[t0, t1]`` of the rules that need no signal: ``"all"`` and ``"fixed"``."""
     if spec.window == "all":
-        t0, t1 = 0.0, duration
-    elif spec.window == "fixed":
-        t0, t1 = spec.t0_s, min(spec.t1_s, duration)
-    else:
-        w = max(int(spec.window_s * fs_hz), 1)
-        k = n // w
-        if k < 1:
-            raise InvalidParameterError(
-                f"the run ({duration:.3g} s) is shorter than one "
-                f"running-RMS window ({spec.window_s} s)."
-            )
-        rms = np.sqrt(power[: k * w].reshape(k, w).mean(axis=1))
-        med = np.median(rms)
-        ok = np.abs(rms - med) <= spec.tolerance * med
-        a, b = _longest_run(ok)
-        t0, t1 = a * w / fs_hz, b * w / fs_hz
+        return _long_enough(0.0, n / fs_hz, spec)
+    return _long_enough(spec.t0_s, min(spec.t1_s, n / fs_hz), spec)
+
+
+def running_window_samples(n: int, fs_hz: float, spec: ProcessingSpec) -> int:
+    """Samples per running-RMS window.
+
+    Raises
+    ------
+    InvalidParameterError
+        When the run is shorter than one window.
+    """
+    w = max(int(spec.window_s * fs_hz), 1)
+    if n // w < 1:
+        raise InvalidParameterError(
+            f"the run ({n / fs_hz:.3g} s) is shorter than one "
+            f"running-RMS window ({spec.window_s} s)."
+        )
+    return w
+
+
+def window_from_block_power(
+    block_power: NDArray, w: int, fs_hz: float, spec: ProcessingSpec
+) -> tuple[float, float]:
+    """The running-RMS rule on the mean power of consecutive windows of ``w`` samples."""
+    rms = np.sqrt(np.asarray(block_power, dtype=np.float64))
+    med = np.median(rms)
+    ok = np.abs(rms - med) <= spec.tolerance * med
+    a, b = _longest_run(ok)
+    return _long_enough(a * w / fs_hz, b * w / fs_hz, spec)
+
+
+def _long_enough(t0: float, t1: float, spec: ProcessingSpec) -> tuple[float, float]:
     if t1 - t0 < spec.min_duration_s:
         raise InvalidParameterError(
             f"steady window [{t0:.3g}, {t1:.3g}] s by rule {spec.window!r} is shorter than "

@@ -37,6 +37,7 @@ __all__ = [
     "MetricSettings",
     "channel_metrics",
     "metrics_from_chunks",
+    "resultant_from_chunks",
     "resultant_metrics",
 ]
 
@@ -300,7 +301,27 @@ def resultant_metrics(x: NDArray, y: NDArray, z: NDArray) -> dict:
     arrays = [np.asarray(a, dtype=np.float64) for a in (x, y, z)]
     if len({a.size for a in arrays}) != 1:
         raise InvalidParameterError("the three axes of a boot must have the same length.")
-    centred = [a - a.mean() for a in arrays]
-    rms = math.sqrt(sum(float(np.mean(c * c)) for c in centred))
-    peak = float(np.sqrt(sum(c * c for c in centred)).max())
-    return {"rms_ac": rms, "peak_ac": peak}
+    means = [float(a.mean()) for a in arrays]
+    rms = [math.sqrt(float(np.mean((a - m) ** 2))) for a, m in zip(arrays, means, strict=True)]
+    return resultant_from_chunks([lambda a=a: iter([a]) for a in arrays], means, rms)
+
+
+def resultant_from_chunks(
+    chunks: list[Callable[[], Iterable[NDArray]]], means: list[float], rms_ac: list[float]
+) -> dict:
+    """:func:`resultant_metrics` from three aligned chunk streams and each axis' mean and RMS.
+
+    Raises
+    ------
+    InvalidParameterError
+        When the three streams are not aligned (chunks of different lengths).
+    """
+    peak = 0.0
+    for parts in zip(*(c() for c in chunks), strict=True):
+        if len({p.size for p in parts}) != 1:
+            raise InvalidParameterError("the three axes of a boot must have the same length.")
+        power = sum(
+            (np.asarray(p, dtype=np.float64) - m) ** 2 for p, m in zip(parts, means, strict=True)
+        )
+        peak = max(peak, float(np.sqrt(power).max())) if power.size else peak
+    return {"rms_ac": math.sqrt(sum(r * r for r in rms_ac)), "peak_ac": peak}
