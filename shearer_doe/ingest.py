@@ -16,7 +16,12 @@ import numpy as np
 import pandas as pd
 
 from shearer_doe.design.plan import Plan, make_plan
-from shearer_doe.errors import InvalidParameterError, RecordingFormatError
+from shearer_doe.errors import (
+    ConfigError,
+    DesignError,
+    InvalidParameterError,
+    RecordingFormatError,
+)
 from shearer_doe.io.config import load_experiment
 from shearer_doe.io.dataset import BOOTS, DatasetSpec, load_dataset, map_channels, map_streams
 from shearer_doe.io.readers import read_recording
@@ -378,7 +383,10 @@ def ingest_experiment(path: str | Path) -> IngestResult:
         For a bad experiment file or ``[lab]`` table (before any run is read).
     """
     spec = load_experiment(path)
-    plan = make_plan(spec)
+    try:
+        plan = make_plan(spec)
+    except (InvalidParameterError, DesignError) as exc:
+        raise ConfigError(f"{path}: {exc}") from None
     runs = plan.table["run"].tolist()
     ds = load_dataset(spec, runs)
     return _ingest_runs(plan, runs, ds)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from shearer_doe.errors import RecordingFormatError
 
-__all__ = ["fs_or_fail", "library_warnings", "quiet_nptdms"]
+__all__ = ["fs_or_fail", "library_warnings", "naming_file", "quiet_nptdms"]
 
 
 def fs_or_fail(path: Path, fs_hz: float | None, why: str) -> float:
@@ -51,3 +51,9 @@ def quiet_nptdms() -> Iterator[None]:
         yield
     finally:
         log_manager.set_level(level)
+
+
+def naming_file(path: Path, exc: RecordingFormatError) -> RecordingFormatError:
+    """The error as one line that starts with the file."""
+    text = " ".join(str(exc).split())
+    return RecordingFormatError(text if text.startswith(str(path)) else f"{path}: {text}")

@@ -17,7 +17,7 @@ import numpy as np
 
 from shearer_doe.errors import RecordingFormatError
 from shearer_doe.io import text_readers
-from shearer_doe.io._common import fs_or_fail, library_warnings
+from shearer_doe.io._common import fs_or_fail, library_warnings, naming_file
 from shearer_doe.io.mat_reader import read_mat
 from shearer_doe.io.streams import (
     STREAMABLE,
@@ -291,13 +291,7 @@ def read_recording(path: str | Path, *, fs_hz: float | None = None, **options) -
         rec = READERS[path.suffix.lower()](path, fs_hz=fs_hz, **options)
         _validated(path, rec)
     except RecordingFormatError as exc:
-        raise _naming(path, exc) from None
+        raise naming_file(path, exc) from None
     digest = file_sha256(path)
     chans = tuple(c.replace(source=str(path), sha256=digest) for c in rec.channels)
     return Recording(chans, str(path), digest, rec.format, rec.quirks)
-
-
-def _naming(path: Path, exc: RecordingFormatError) -> RecordingFormatError:
-    """The error as one line that starts with the file."""
-    text = " ".join(str(exc).split())
-    return RecordingFormatError(text if text.startswith(str(path)) else f"{path}: {text}")

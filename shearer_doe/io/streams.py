@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shearer_doe.errors import RecordingFormatError
-from shearer_doe.io._common import fs_or_fail, quiet_nptdms
+from shearer_doe.io._common import fs_or_fail, naming_file, quiet_nptdms
 from shearer_doe.signals.recording import Channel, Recording, snap_sampling_rate
 
 __all__ = [
@@ -79,6 +79,13 @@ class ChannelStream:
     start_s: float = 0.0
     start_time: str = ""
     meta: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.fs_hz) and self.fs_hz > 0):
+            raise RecordingFormatError(
+                f"channel {self.name!r}: expected a positive sampling rate in Hz; "
+                f"found {self.fs_hz!r}."
+            )
 
     def to_channel(self, **changes) -> Channel:
         """The whole channel in memory (the chunks concatenated)."""
@@ -387,6 +394,13 @@ def stream_recording(
         For a file that is not streamable or cannot be read.
     """
     path = Path(path)
+    try:
+        return _stream(path, fs_hz, chunk_samples)
+    except RecordingFormatError as exc:
+        raise naming_file(path, exc) from None
+
+
+def _stream(path: Path, fs_hz: float | None, chunk_samples: int) -> RecordingStream:
     suffix = path.suffix.lower()
     if suffix == ".tdms":
         streams, quirks = stream_tdms(path, fs_hz=fs_hz, chunk_samples=chunk_samples)
