@@ -277,8 +277,14 @@ def _tdms_chunks(path: Path, group: str, channel: str, n: int, size: int):
         with _tdms_file(path) as tdms:
             ch = tdms[group][channel]
             for start in range(0, n, size):
-                with quiet_nptdms():
-                    part = ch.read_data(start, min(size, n - start))
+                try:
+                    with quiet_nptdms():
+                        part = ch.read_data(start, min(size, n - start))
+                except Exception as exc:  # damaged data segments: npTDMS raises many types
+                    raise RecordingFormatError(
+                        f"{path}: damaged TDMS data in channel {channel!r} at sample {start}; "
+                        f"expected readable segments ({exc})."
+                    ) from None
                 yield np.asarray(part, dtype=np.float64)
 
     return chunks

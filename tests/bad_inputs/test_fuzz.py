@@ -47,9 +47,16 @@ def _valid(folder: Path) -> dict[str, bytes]:
     return out
 
 
+class _Seeds(dict):
+    """The seed files; a short repr keeps hypothesis's reports readable."""
+
+    def __repr__(self) -> str:
+        return f"<{len(self)} seed files>"
+
+
 @pytest.fixture(scope="module")
 def valid_files(tmp_path_factory):
-    files = _valid(tmp_path_factory.mktemp("valid"))
+    files = _Seeds(_valid(tmp_path_factory.mktemp("valid")))
     folder = tmp_path_factory.mktemp("check")
     for ext, raw in files.items():  # the seeds themselves read, or the fuzz proves nothing
         (folder / f"v{ext}").write_bytes(raw)
