@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["BatchMeans", "batch_means"]
+__all__ = ["BatchMeans", "batch_means", "batch_means_from_ms"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -77,19 +77,38 @@ def batch_means(
     """
     x = np.asarray(x, dtype=float)
     x = x - x.mean() if x.size else x
-    rms = float(np.sqrt(np.mean(x * x))) if x.size else math.nan
     per = max(round(batch_s * fs_hz), 1)
+    n = x.size // per
+    if n == 0:
+        rms = float(np.sqrt(np.mean(x * x))) if x.size else math.nan
+        return BatchMeans(rms, math.nan, math.nan, 0, per / fs_hz, math.nan)
+    ms = np.mean(x[: n * per].reshape(n, per) ** 2, axis=1)
+    return batch_means_from_ms(ms, per / fs_hz, min_batches=min_batches)
+
+
+def batch_means_from_ms(
+    ms: ArrayLike, batch_s: float, *, min_batches: int = 10
+) -> BatchMeans:
+    """:func:`batch_means` from the mean squares (about the record's mean) of its first
+    batches of ``batch_s`` (e.g. summed chunk by chunk from a file too large to hold).
+
+    Batches are doubled (neighbours averaged) while correlated, as in :func:`batch_means`; the
+    RMS is that of the whole batches.
+    """
+    ms = np.asarray(ms, dtype=float)
+    rms = float(np.sqrt(np.mean(ms))) if ms.size else math.nan
     best = None
-    while x.size // per >= min_batches:
-        n = x.size // per
-        ms = np.mean(x[: n * per].reshape(n, per) ** 2, axis=1)
+    while ms.size >= min_batches:
         lag = _lag1(ms)
-        best = (ms, n, per, lag)
-        if not lag > 2 / math.sqrt(n) or n < 2 * min_batches:
+        best = (ms, batch_s, lag)
+        if not lag > 2 / math.sqrt(ms.size) or ms.size < 2 * min_batches:
             break
-        per *= 2
+        k = ms.size // 2
+        ms = 0.5 * (ms[: 2 * k : 2] + ms[1 : 2 * k : 2])
+        batch_s *= 2
     if best is None:
-        return BatchMeans(rms, math.nan, math.nan, x.size // per, per / fs_hz, math.nan)
-    ms, n, per, lag = best
+        return BatchMeans(rms, math.nan, math.nan, int(ms.size), batch_s, math.nan)
+    ms, batch_s, lag = best
+    n = ms.size
     se = float(np.std(ms, ddof=1) / math.sqrt(n) / (2 * rms)) if rms > 0 else 0.0
-    return BatchMeans(rms, se, se / rms if rms > 0 else math.nan, n, per / fs_hz, lag)
+    return BatchMeans(rms, se, se / rms if rms > 0 else math.nan, n, batch_s, lag)
