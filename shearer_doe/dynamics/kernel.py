@@ -3,8 +3,9 @@
 :func:`rhs` is the only implementation of the equations of motion: every path (the fixed-step
 integrator, ``solve_ivp``, the static pre-load, the force diagnostics used by the tests) calls
 it. The force laws come from :mod:`~shearer_doe.dynamics.laws` and
-:func:`~shearer_doe.dynamics.patch.face_contact`; the parameters arrive as named tuples
-(:class:`KernelModel`), the state as in :mod:`~shearer_doe.dynamics.layout`.
+:mod:`~shearer_doe.dynamics.patch` (the Winkler faces and their damping); the parameters
+arrive as named tuples (:class:`KernelModel`), the state as in
+:mod:`~shearer_doe.dynamics.layout`.
 
 Frames (``model.md`` §7, §8): one ground frame on the conveyor (x along the face in the haulage
 direction, y up, z out of the coal wall); gravity is tilted into it by the working-condition
@@ -62,7 +63,7 @@ from shearer_doe.dynamics.layout import (
     Z_FLANK,
     Z_TOP,
 )
-from shearer_doe.dynamics.patch import face_integrals
+from shearer_doe.dynamics.patch import face_damping_chi, face_integrals
 
 __all__ = [
     "BootParams",
@@ -103,6 +104,10 @@ class BootParams(NamedTuple):
     flat_play: float  # rad
     flank_h: float  # m, height of the guiding boot's flank faces
     k_flank: float  # N/m, flank contact in series with the conveyor's lateral stiffness
+    zeta_face: float  # damping ratio of a Winkler face on its tangent stiffness
+    onset: float  # m, mean penetration over which a face's damping builds up
+    guide_mass: float  # kg
+    flat_mass: float  # kg
 
 
 class DriveParams(NamedTuple):
@@ -217,7 +222,7 @@ def _rail_face(i, y, m, xf, yf, pitch, sign, clearance, vfx, vfy):
     a, w = (b.guide_a, b.guide_b) if i < 2 else (b.flat_a, b.flat_b)
     lo, hi = xf - 0.5 * a, xf + 0.5 * a
     k_lo, k_hi = segment(x0, dx, top.size, lo), segment(x0, dx, top.size, hi)
-    i0 = i_xi = i_eta = i_sl = 0.0
+    i0 = i_xi = i_eta = i_sl = area = 0.0
     slope_c = 0.0
     for k in range(k_lo, k_hi + 1):
         p_lo = lo if k == k_lo else x0 + k * dx
@@ -230,10 +235,11 @@ def _rail_face(i, y, m, xf, yf, pitch, sign, clearance, vfx, vfy):
         xc = 0.5 * (p_lo + p_hi)
         rail = top[k] + slope * (xc - (x0 + k * dx)) + bend * (xc - xf)
         d0 = sign * (rail - (yf + pitch * (xc - xf))) - clearance
-        j0, j_xi, j_eta, _ = face_integrals(
+        j0, j_xi, j_eta, j_area, _ = face_integrals(
             p_hi - p_lo, w, d0, sign * (slope + bend - pitch), sign * roll
         )
         i0 += j0
+        area += j_area
         i_xi += j_xi + (xc - xf) * j0
         i_eta += j_eta
         i_sl += slope * j0
@@ -241,10 +247,12 @@ def _rail_face(i, y, m, xf, yf, pitch, sign, clearance, vfx, vfy):
         return 0.0, 0.0, 0.0, 0.0
     # rate of the penetration at the centre of pressure (ξ_c, η_c) = (i_xi, i_eta) / i0
     rate = sign * (slope_c * vfx - vfy - y[V0 + j + 3] * i_xi / i0 + y[V0 + Q_PHI] * i_eta / i0)
-    fac = 1.0 + b.chi * rate
+    kw = b.k_vertical / (a * w)
+    mass = b.guide_mass if i < 2 else b.flat_mass
+    fac = 1.0 + face_damping_chi(kw, area, i0, mass, b.zeta_face, b.onset) * rate
     if fac <= 0.0:
         return 0.0, 0.0, 0.0, 0.0
-    kw = b.k_vertical / (a * w) * fac
+    kw *= fac
     return kw * i0, -sign * kw * i_sl, -sign * kw * i_eta, sign * kw * i_xi
 
 
@@ -264,16 +272,17 @@ def _flank(i, y, m, sign, gap, tilt_x, tilt_y, rate0):
     """
     b = m.boot
     a, h = b.guide_a, b.flank_h
-    i0, i_xi, i_zeta, _ = face_integrals(
+    i0, i_xi, i_zeta, area, _ = face_integrals(
         a, h, sign * gap - b.clearance_lateral, sign * tilt_x, sign * tilt_y
     )
     if i0 <= 0.0:
         return 0.0, 0.0, 0.0
     rate = sign * (rate0 - y[V0 + Q_PHI + 1] * i_xi / i0 + y[V0 + Q_PHI] * i_zeta / i0)
-    fac = 1.0 + b.chi * rate
+    kw = b.k_flank / (a * h)
+    fac = 1.0 + face_damping_chi(kw, area, i0, b.guide_mass, b.zeta_face, b.onset) * rate
     if fac <= 0.0:
         return 0.0, 0.0, 0.0
-    kw = b.k_flank / (a * h) * fac
+    kw *= fac
     return kw * i0, sign * kw * i_xi, -sign * kw * i_zeta
 
 

@@ -147,10 +147,29 @@ SCHEMA: dict[str, dict[str, Param]] = {
         "contact_stiffness_vertical_n_per_m": _pos(5.0e8, "N/m", "E", "boot-rail K, top/hook"),
         "contact_stiffness_lateral_n_per_m": _pos(2.0e8, "N/m", "E", "boot-rail K, flanks"),
         "contact_exponent": _p(1.0, "-", "R", "n of F = K d^n (1 flat face, 1.5 Hertz)", 1.0, 2.0),
+        "contact_damping_ratio": _p(
+            0.075,
+            "-",
+            "E",
+            "damping ratio of each Winkler boot face on its own tangent contact stiffness and "
+            "the boot's mass, c = 2 zeta sqrt(K_t m), K_t = k_w A (model.md §3, §8: contacts "
+            "0.05-0.1); independent of the load",
+            0.0,
+            0.99,
+        ),
+        "contact_damping_onset_m": _pos(
+            1.0e-5,
+            "m",
+            "R",
+            "mean penetration over which a face's damping builds up from zero (a C1 contact "
+            "onset, like the ADAMS IMPACT penetration depth), well below the static "
+            "penetration of a loaded face",
+        ),
         "contact_damping": _choice(
             "lankarani-nikravesh",
             "L",
-            "contact damping law: hunt-crossley or lankarani-nikravesh",
+            "damping law of point contacts (contact_area = point): hunt-crossley or "
+            "lankarani-nikravesh",
             "hunt-crossley",
             "lankarani-nikravesh",
         ),
@@ -158,12 +177,14 @@ SCHEMA: dict[str, dict[str, Param]] = {
             0.5,
             "-",
             "E",
-            "coefficient of restitution, steel with coal dust",
+            "coefficient of restitution, steel with coal dust (point contacts)",
             0.0,
             1.0,
             open_lo=True,
         ),
-        "impact_velocity_m_s": _pos(0.05, "m/s", "R", "reference approach speed v- of the damping"),
+        "impact_velocity_m_s": _pos(
+            0.05, "m/s", "R", "reference approach speed v- of the point-contact damping"
+        ),
         "clearance_vertical_m": _pos(0.003, "m", "E", "guiding boot hook clearance"),
         "clearance_lateral_m": _pos(0.003, "m", "E", "guiding boot flank clearance"),
         "contact_area": _choice(
@@ -392,6 +413,22 @@ SCHEMA: dict[str, dict[str, Param]] = {
             "E",
             "lateral stiffness of the conveyor under a guiding boot (an advancing jack, "
             "E_oil A / L, model.md §8), in series with the boot's flank contact",
+        ),
+        "joint_limit_vertical_deg": _pos(
+            3.0,
+            "deg",
+            "E",
+            "largest vertical angle a pan joint takes (design limit, model.md §2.6): a "
+            "conveyor bent under the machine by pitching turns by at most this per joint "
+            "between the front and rear boots",
+        ),
+        "joint_limit_lateral_deg": _pos(
+            1.0,
+            "deg",
+            "E",
+            "largest horizontal angle a pan joint takes (design limit, model.md §2.6): the "
+            "snaked conveyor of oblique cutting bends by at most this per joint between the "
+            "front and rear boots",
         ),
     },
     "operation": {

@@ -25,6 +25,8 @@ energy (tested). Plain scalar code compiled with numba, callable from Python as 
 
 from __future__ import annotations
 
+import math
+
 from numba import njit
 
 __all__ = [
@@ -32,6 +34,7 @@ __all__ = [
     "POLYGONAL",
     "QUADRILATERAL",
     "face_contact",
+    "face_damping_chi",
     "face_integrals",
     "polygon_moments",
 ]
@@ -90,7 +93,8 @@ def _edge(x0, y0, x1, y1):
 
 @njit(cache=True)
 def face_integrals(a, b, d0, t_xi, t_eta):
-    """∫δ dA, ∫ξδ dA, ∫ηδ dA over the part of the a x b face where δ > 0, and the regime.
+    """∫δ dA, ∫ξδ dA, ∫ηδ dA and the area of the part of the a x b face where δ > 0, and the
+    regime.
 
     Parameters
     ----------
@@ -103,16 +107,17 @@ def face_integrals(a, b, d0, t_xi, t_eta):
 
     Returns
     -------
-    (i0 m³, i_xi m⁴, i_eta m⁴, regime)
+    (i0 m³, i_xi m⁴, i_eta m⁴, A m², regime)
+        ``A`` is the active area, so k_w A is the face's tangent stiffness dF/dδ0;
         ``regime`` is LIFTED (0), POLYGONAL (1) or QUADRILATERAL (2).
     """
     ha, hb = 0.5 * a, 0.5 * b
     reach = abs(t_xi) * ha + abs(t_eta) * hb  # largest change of δ from the centre
-    if d0 - reach >= 0.0:  # every corner pressed: closed form on the centred rectangle
+    if d0 - reach > 0.0:  # every corner pressed: closed form on the centred rectangle
         area = a * b
-        return d0 * area, t_xi * a**3 * b / 12, t_eta * a * b**3 / 12, QUADRILATERAL
+        return d0 * area, t_xi * a**3 * b / 12, t_eta * a * b**3 / 12, area, QUADRILATERAL
     if d0 + reach <= 0.0:
-        return 0.0, 0.0, 0.0, LIFTED
+        return 0.0, 0.0, 0.0, 0.0, LIFTED
     # clip the rectangle by δ > 0 (one Sutherland-Hodgman pass, at most 5 vertices) and sum
     # Green's-theorem terms edge by edge as the vertices come: no arrays, no allocation
     s0 = s1 = s2 = s3 = s4 = s5 = 0.0
@@ -141,7 +146,7 @@ def face_integrals(a, b, d0, t_xi, t_eta):
                 lx, ly = vx, vy
                 m += 1
     if m < 3:
-        return 0.0, 0.0, 0.0, LIFTED
+        return 0.0, 0.0, 0.0, 0.0, LIFTED
     c0, c1, c2, c3, c4, c5 = _edge(lx, ly, fx, fy)
     s0, s1, s2, s3, s4, s5 = s0 + c0, s1 + c1, s2 + c2, s3 + c3, s4 + c4, s5 + c5
     sign = 1.0 if s0 >= 0 else -1.0
@@ -150,15 +155,34 @@ def face_integrals(a, b, d0, t_xi, t_eta):
     i0 = d0 * area + t_xi * sx + t_eta * sy
     i_xi = d0 * sx + t_xi * sxx + t_eta * sxy
     i_eta = d0 * sy + t_xi * sxy + t_eta * syy
-    return i0, i_xi, i_eta, POLYGONAL
+    return i0, i_xi, i_eta, area, POLYGONAL
 
 
 @njit(cache=True)
-def face_contact(a, b, k, chi, d0, t_xi, t_eta, ddot):
-    """Normal force of a Winkler face with Hunt-Crossley-type damping, and its moments.
+def face_damping_chi(kw, area, i0, mass, zeta, onset):
+    """Damping of a Winkler face as a multiplier of its elastic force (s/m).
 
-    F = F_el (1 + χ δ̇0), F_el = (K / a b) ∫_A δ dA, never adhesive; χ (s/m) is the damping
-    per unit stiffness of the point law (Lankarani-Nikravesh: 3 (1 - e²) / (4 v⁻)).
+    The face's damping coefficient is c = 2 ζ √(K_t m) s(δ̄), with K_t = k_w A the face's
+    tangent normal stiffness (dF/dδ0 of the Winkler integral, exact: δ = 0 on the edge of
+    the active area), m the boot's mass and s a smooth step (C¹) of the mean penetration
+    δ̄ = ∫δ dA / A over ``onset``, so the damping ratio of the boot on its face is ζ at every
+    load and contact form, and it fades in at first touch instead of jumping. Returned as χ
+    = c / F_el, so that F = F_el (1 + χ δ̇) puts the damping at the centre of pressure.
+    """
+    if area <= 0.0 or i0 <= 0.0:
+        return 0.0
+    u = i0 / (area * onset)
+    ramp = 1.0 if u >= 1.0 else u * u * (3.0 - 2.0 * u)
+    return 2.0 * zeta * math.sqrt(kw * area * mass) * ramp / (kw * i0)
+
+
+@njit(cache=True)
+def face_contact(a, b, k, zeta, mass, onset, d0, t_xi, t_eta, ddot):
+    """Normal force of a Winkler face with its damping, and its moments.
+
+    F = F_el (1 + χ δ̇0), F_el = (K / a b) ∫_A δ dA, never adhesive, with χ from
+    :func:`face_damping_chi`: the damping coefficient is c = 2 ζ √(k_w A m) once the mean
+    penetration exceeds ``onset`` (the face of a boot of mass m has damping ratio ζ).
 
     Returns
     -------
@@ -167,9 +191,12 @@ def face_contact(a, b, k, chi, d0, t_xi, t_eta, ddot):
         (m_x = -∫ η p dA about the x axis, m_z = ∫ ξ p dA about the z axis, for a face whose
         outward normal is +y) and the damping coefficient dF/dδ̇0.
     """
-    i0, i_xi, i_eta, regime = face_integrals(a, b, d0, t_xi, t_eta)
-    fac = 1.0 + chi * ddot
-    if regime == LIFTED or fac <= 0.0 or i0 <= 0.0:
+    i0, i_xi, i_eta, area, regime = face_integrals(a, b, d0, t_xi, t_eta)
+    if regime == LIFTED or i0 <= 0.0:
         return 0.0, 0.0, 0.0, 0.0
     kw = k / (a * b)
+    chi = face_damping_chi(kw, area, i0, mass, zeta, onset)
+    fac = 1.0 + chi * ddot
+    if fac <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0
     return kw * i0 * fac, -kw * i_eta * fac, kw * i_xi * fac, kw * i0 * chi

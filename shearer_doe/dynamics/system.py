@@ -230,6 +230,10 @@ def _boot_params(p: dict) -> BootParams:
         f_play,
         bt["guide_flank_height_m"],
         k_lat * k_conv / (k_lat + k_conv),
+        bt["contact_damping_ratio"],
+        bt["contact_damping_onset_m"],
+        bt["guide_mass_kg"],
+        bt["flat_mass_kg"],
     )
 
 
@@ -272,16 +276,25 @@ def condition_rotations(p, boots: NDArray) -> NDArray:
     bends horizontally (oblique cutting, ``swing_bend_fraction``, 1: the snaked conveyor), so
     the pans under the front boots turn by +fraction·θ/2 against the rigid body and those
     under the rear boots by −fraction·θ/2 (model.md §8: the body spans several pans).
+    A bend cannot exceed what the pan joints between the front and rear boots allow
+    (``conveyor.joint_limit_*_deg`` per joint, boot spacing / pan length joints): beyond
+    that the conveyor bends over a longer stretch than the machine spans.
     """
-    c = p["condition"]
-    angles = 0.5 * np.radians(
-        [
-            c["roll_deg"] * c["roll_twist_fraction"],
-            c["swing_deg"] * c["swing_bend_fraction"],
-            c["pitch_deg"] * c["pitch_bend_fraction"],
-        ]
+    c, cv = p["condition"], p["conveyor"]
+    joints = p["body"]["boot_spacing_m"] / p["excitation"]["pan_length_m"]
+    bend_v = _capped(
+        c["pitch_deg"] * c["pitch_bend_fraction"], joints * cv["joint_limit_vertical_deg"]
     )
+    bend_h = _capped(
+        c["swing_deg"] * c["swing_bend_fraction"], joints * cv["joint_limit_lateral_deg"]
+    )
+    angles = 0.5 * np.radians([c["roll_deg"] * c["roll_twist_fraction"], bend_h, bend_v])
     return np.sign(boots[:, 0])[:, None] * angles[None, :]
+
+
+def _capped(angle_deg: float, limit_deg: float) -> float:
+    """``angle_deg`` clipped to ±``limit_deg``."""
+    return float(np.clip(angle_deg, -limit_deg, limit_deg))
 
 
 def build_model(params, *, duration_s: float, seed: int, ramp_s: float = 0.3) -> Model:

@@ -100,7 +100,19 @@ CHOICES = (
     "flank closure and the load transfer); oblique cutting snakes the conveyor by the full "
     "swing angle (`swing_bend_fraction = 1`). The thesis gives the conditions by name and "
     "angle only (model.md §4.3), so these are the simplest geometries that put the angle "
-    "into the contact.",
+    "into the contact. A bend is capped by the pan joints between the front and rear "
+    "boots (`conveyor.joint_limit_vertical_deg = 3`, `joint_limit_lateral_deg = 1` per "
+    "joint, the design limits of model.md §2.6; boot spacing / pan length = 3.3 joints at "
+    "full scale): pitch bends beyond 10° and swing bends beyond 3.3° spread over a longer "
+    "stretch of conveyor than the machine spans.",
+    "- **Contact damping** (`boot.contact_damping_ratio = 0.075`, [E], the middle of "
+    "model.md §3's 0.05-0.1 for contacts): each Winkler face damps its boot with "
+    "c = 2 ζ √(k_w A m) on its own tangent stiffness, so the ratio stays the same at every "
+    "load and contact form; a Hunt-Crossley χ = 3(1 - e²)/(4 v⁻) makes c grow with the "
+    "load (c = χ F), which at full scale gave a loaded flat boot ζ ≈ 1.3 and the body bounce "
+    "mode several per cent of extra damping. The damping fades in over the first "
+    "`contact_damping_onset_m` (10 µm full scale; static penetrations are 0.03-0.3 mm) so a "
+    "face touches down without a force jump.",
     "- **Conveyor lateral stiffness** (`conveyor.lateral_stiffness_n_per_m = 4e7`, [E]): the "
     "advancing jack behind a pan, E_oil A / L for a 0.1 m bore and 0.3 m of oil column; the "
     "swing interference presses the flanks against it in series with the flank contact.",

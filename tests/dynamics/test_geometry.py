@@ -199,7 +199,8 @@ def test_oblique_cutting_presses_each_guiding_boot_on_both_flanks_as_the_closed_
     touches the goaf flank at one end of its hook and the face flank at the other. With a
     Winkler flank (modulus k_w = K_eff / (a h), K_eff the flank contact in series with the
     conveyor) the edge force is k_w h t (a/2 − c/t)² / 2, t = γ/2; it grows with the angle
-    (beyond the clearance the body pushes the pans sideways: model.md §8)."""
+    (beyond the clearance the body pushes the pans sideways: model.md §8), up to the bend the
+    pan joints allow."""
     from shearer_doe.dynamics.preload import static_state
     from shearer_doe.dynamics.system import forces
 
@@ -224,7 +225,9 @@ def test_oblique_cutting_presses_each_guiding_boot_on_both_flanks_as_the_closed_
             with_overrides(full, {**quiet, "condition.swing_deg": gamma}), duration_s=0.5, seed=0
         )
         f = forces(0.0, static_state(m), m)
-        t = math.radians(gamma) / 2
+        # the pan joints between the boots take at most 1° each (model.md §2.6): 5 m / 1.5 m
+        # of pans bend by at most 3.3°, so 4° of swing is capped there
+        t = math.radians(min(gamma, 5.0 / 1.5 * 1.0)) / 2
         expected = k_w * h * t * (a / 2 - c / t) ** 2 / 2
         np.testing.assert_allclose(f["goaf"], expected, rtol=0.03)
         np.testing.assert_allclose(f["face"], expected, rtol=0.03)

@@ -85,6 +85,7 @@ def _conservative(params, **more):
             "friction.mu_coulomb": 1e-12,
             "friction.mu_static": 1e-12,
             "boot.restitution": 1.0,
+            "boot.contact_damping_ratio": 0.0,
             "boot.connection_damping_ratio": 0.0,
             "boot.free_pin_damping_fraction": 0.0,
             "mesh.bearing_damping_ratio": 0.0,
@@ -331,12 +332,12 @@ def test_energy_is_conserved_with_damping_and_friction_off(pin):
 def test_contact_damping_only_ever_takes_energy_out():
     """The faces' damping acts at their centre of pressure, so it is dissipative whatever the
     face does (the review of part 1: at the face centre, a boot rocking on its edge could gain
-    energy). Everything else conservative, contact damping on (restitution 0.5), the boots on
+    energy). Everything else conservative, contact damping on (ζ 0.075), the boots on
     2° pan joints rocking: the energy never rises beyond round-off."""
     p = _conservative(
         SIMILAR,
         **{
-            "boot.restitution": 0.5,
+            "boot.contact_damping_ratio": 0.075,
             "excitation.joint_angle_vertical_deg": 2.0,
             "body.boot_spacing_m": 0.3,
             "mesh.backlash_m": 0.0,
