@@ -67,16 +67,19 @@ def drum_mean_forces(p: dict) -> NDArray:
     """Mean force vector of each drum (2, 3), N, scaled by its load scale.
 
     The front drum cuts the top coal (pushed down), the rear the bottom coal (pushed up) [R];
-    both are pushed back against the haulage (−x) and out of the wall (+z).
+    both are pushed back against the haulage (−x) and out of the wall (+z). In oblique
+    cutting the front drum sumps into the wall at the swing angle γ: its lateral force grows
+    by ``condition.sumping_lateral_gain`` κ_x F_y0 |tan γ| (model.md §1.5).
     """
-    e = p["excitation"]
+    e, c = p["excitation"], p["condition"]
     omega_d = e["drum_speed_rpm"] * 2 * math.pi / 60
     f_y = e["efficiency"] * e["cutting_power_w"] / omega_d / e["drum_radius_m"]
+    sump = c["sumping_lateral_gain"] * e["kappa_x"] * abs(math.tan(math.radians(c["swing_deg"])))
     scales = (e["front_drum_load_scale"], e["rear_drum_load_scale"])
     return np.array(
         [
-            [-e["kappa_x"] * f_y * s, sign * f_y * s, e["kappa_z"] * f_y * s]
-            for s, sign in zip(scales, (-1.0, 1.0), strict=True)
+            [-e["kappa_x"] * f_y * s, sign * f_y * s, (e["kappa_z"] + extra) * f_y * s]
+            for s, sign, extra in zip(scales, (-1.0, 1.0), (sump, 0.0), strict=True)
         ]
     )
 

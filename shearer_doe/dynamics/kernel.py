@@ -108,6 +108,7 @@ class BootParams(NamedTuple):
     onset: float  # m, mean penetration over which a face's damping builds up
     guide_mass: float  # kg
     flat_mass: float  # kg
+    wheel_mass: float  # kg, the drive wheel on a guiding boot's shaft
 
 
 class DriveParams(NamedTuple):
@@ -223,15 +224,12 @@ def _rail_face(i, y, m, xf, yf, pitch, sign, clearance, vfx, vfy):
     lo, hi = xf - 0.5 * a, xf + 0.5 * a
     k_lo, k_hi = segment(x0, dx, top.size, lo), segment(x0, dx, top.size, hi)
     i0 = i_xi = i_eta = i_sl = area = 0.0
-    slope_c = 0.0
     for k in range(k_lo, k_hi + 1):
         p_lo = lo if k == k_lo else x0 + k * dx
         p_hi = hi if k == k_hi else x0 + (k + 1) * dx
         if p_hi <= p_lo:
             continue
         slope = (top[k + 1] - top[k]) / dx
-        if p_lo <= xf <= p_hi:
-            slope_c = slope
         xc = 0.5 * (p_lo + p_hi)
         rail = top[k] + slope * (xc - (x0 + k * dx)) + bend * (xc - xf)
         d0 = sign * (rail - (yf + pitch * (xc - xf))) - clearance
@@ -246,7 +244,9 @@ def _rail_face(i, y, m, xf, yf, pitch, sign, clearance, vfx, vfy):
     if i0 <= 0.0:
         return 0.0, 0.0, 0.0, 0.0
     # rate of the penetration at the centre of pressure (ξ_c, η_c) = (i_xi, i_eta) / i0
-    rate = sign * (slope_c * vfx - vfy - y[V0 + j + 3] * i_xi / i0 + y[V0 + Q_PHI] * i_eta / i0)
+    # with the load-weighted slope of the parts (i_sl / i0), so that the damping's power is
+    # exactly c ṙ² also while the face spans a pan joint
+    rate = sign * (i_sl / i0 * vfx - vfy - y[V0 + j + 3] * i_xi / i0 + y[V0 + Q_PHI] * i_eta / i0)
     kw = b.k_vertical / (a * w)
     mass = b.guide_mass if i < 2 else b.flat_mass
     fac = 1.0 + face_damping_chi(kw, area, i0, mass, b.zeta_face, b.onset) * rate
@@ -279,7 +279,8 @@ def _flank(i, y, m, sign, gap, tilt_x, tilt_y, rate0):
         return 0.0, 0.0, 0.0
     rate = sign * (rate0 - y[V0 + Q_PHI + 1] * i_xi / i0 + y[V0 + Q_PHI] * i_zeta / i0)
     kw = b.k_flank / (a * h)
-    fac = 1.0 + face_damping_chi(kw, area, i0, b.guide_mass, b.zeta_face, b.onset) * rate
+    mass = b.guide_mass + b.wheel_mass  # across the rack the wheel moves with its boot
+    fac = 1.0 + face_damping_chi(kw, area, i0, mass, b.zeta_face, b.onset) * rate
     if fac <= 0.0:
         return 0.0, 0.0, 0.0
     kw *= fac

@@ -158,7 +158,7 @@ SCHEMA: dict[str, dict[str, Param]] = {
             0.99,
         ),
         "contact_damping_onset_m": _pos(
-            1.0e-5,
+            2.0e-6,
             "m",
             "R",
             "mean penetration over which a face's damping builds up from zero (a C1 contact "
@@ -233,8 +233,15 @@ SCHEMA: dict[str, dict[str, Param]] = {
             open_lo=True,
         ),
         "stribeck_velocity_m_s": _pos(5.0e-3, "m/s", "E", "Stribeck velocity v_s"),
-        "stribeck_exponent": _pos(2.0, "-", "L", "Stribeck shape exponent"),
-        "viscous_s_per_m": _nonneg(0.0, "s/m", "E", "load-scaled viscous term mu_v"),
+        "stribeck_exponent": _pos(
+            2.0,
+            "-",
+            "L",
+            "Stribeck shape exponent of the stribeck law (LuGre's g(v) has 2, model.md §2.2)",
+        ),
+        "viscous_s_per_m": _nonneg(
+            0.0, "s/m", "E", "load-scaled viscous term mu_v of the stribeck law (LuGre: sigma2)"
+        ),
         "sigma0_per_m": _pos(5.0e4, "1/m", "E", "LuGre bristle stiffness (load-scaled)"),
         "sigma1_s_per_m": _nonneg(30.0, "s/m", "E", "LuGre bristle damping (load-scaled)"),
         "sigma2_s_per_m": _nonneg(0.0, "s/m", "E", "LuGre viscous term (load-scaled)"),
@@ -386,14 +393,24 @@ SCHEMA: dict[str, dict[str, Param]] = {
             2.0,
         ),
         "roll_twist_fraction": _p(
-            0.0,
+            1.0,
             "-",
             "R",
             "rolling: how much of the roll angle the conveyor twists by across the boot "
-            "spacing (±fraction·β/2 at the front and rear boots); 0 = a uniform cross-tilt, "
-            "whose effect on the contacts is the flank closure and the load transfer",
+            "spacing (±fraction·β/2 at the front and rear boots: their faces tilt about x "
+            "against their rails, model.md §1.5, §8); 0 = a uniform cross-tilt, whose effect "
+            "on the contacts is only the flank closure and the load transfer",
             0.0,
             2.0,
+        ),
+        "sumping_lateral_gain": _nonneg(
+            1.0,
+            "-",
+            "R",
+            "oblique cutting: the leading (front) drum sumps into the wall at the swing "
+            "angle, so its lateral force out of the wall grows by gain x kappa_x F_y0 "
+            "|tan(gamma)| (1: its haulage-direction resistance turned by the swing; "
+            "model.md §1.5: lateral drum force increases during sumping)",
         ),
         "swing_bend_fraction": _p(
             1.0,

@@ -234,6 +234,7 @@ def _boot_params(p: dict) -> BootParams:
         bt["contact_damping_onset_m"],
         bt["guide_mass_kg"],
         bt["flat_mass_kg"],
+        p["mesh"]["wheel_mass_kg"],
     )
 
 
@@ -272,13 +273,15 @@ def condition_rotations(p, boots: NDArray) -> NDArray:
     machine (gravity is tilted by the mean pitch and roll) and, by a fraction of it [R], how
     much that orientation changes across the boot spacing: the conveyor bends vertically
     (pitching, ``condition.pitch_bend_fraction``, 1 by default: it climbs onto the incline
-    under the machine), twists (rolling, ``roll_twist_fraction``, 0: a uniform cross-tilt) or
+    under the machine), twists (rolling, ``roll_twist_fraction``, 1: it tilts across onto
+    the slope under the machine, so the faces tilt about x against their rails) or
     bends horizontally (oblique cutting, ``swing_bend_fraction``, 1: the snaked conveyor), so
     the pans under the front boots turn by +fraction·θ/2 against the rigid body and those
     under the rear boots by −fraction·θ/2 (model.md §8: the body spans several pans).
     A bend cannot exceed what the pan joints between the front and rear boots allow
-    (``conveyor.joint_limit_*_deg`` per joint, boot spacing / pan length joints): beyond
-    that the conveyor bends over a longer stretch than the machine spans.
+    (``conveyor.joint_limit_*_deg`` per joint, boot spacing / pan length joints; a twist
+    like a vertical bend): beyond that the conveyor bends over a longer stretch than the
+    machine spans.
     """
     c, cv = p["condition"], p["conveyor"]
     joints = p["body"]["boot_spacing_m"] / p["excitation"]["pan_length_m"]
@@ -288,7 +291,11 @@ def condition_rotations(p, boots: NDArray) -> NDArray:
     bend_h = _capped(
         c["swing_deg"] * c["swing_bend_fraction"], joints * cv["joint_limit_lateral_deg"]
     )
-    angles = 0.5 * np.radians([c["roll_deg"] * c["roll_twist_fraction"], bend_h, bend_v])
+    # a twist turns the pans about x at their joints: capped like the vertical bend [R]
+    twist = _capped(
+        c["roll_deg"] * c["roll_twist_fraction"], joints * cv["joint_limit_vertical_deg"]
+    )
+    angles = 0.5 * np.radians([twist, bend_h, bend_v])
     return np.sign(boots[:, 0])[:, None] * angles[None, :]
 
 

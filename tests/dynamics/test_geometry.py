@@ -286,3 +286,54 @@ def test_joint_angles_and_the_two_wheels_mesh_phase():
     lag = ((s[0] - s[1]) / me["pin_pitch_m"]) % 1.0
     spacing = m.p["body"]["boot_spacing_m"] / me["pin_pitch_m"]
     assert lag == pytest.approx(spacing % 1.0, abs=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("key", "angle", "axis", "limit_key"),
+    [
+        ("condition.roll_deg", 8.0, 0, "joint_limit_vertical_deg"),
+        ("condition.roll_deg", 12.0, 0, "joint_limit_vertical_deg"),
+        ("condition.pitch_deg", 12.0, 2, "joint_limit_vertical_deg"),
+        ("condition.swing_deg", 2.0, 1, "joint_limit_lateral_deg"),
+        ("condition.swing_deg", 4.0, 1, "joint_limit_lateral_deg"),
+    ],
+)
+def test_condition_turns_front_and_rear_rails_by_half_the_angle_within_the_joint_limits(
+    key, angle, axis, limit_key
+):
+    """Twist, swing and pitch bends: the pans under the front boots turn by +θ/2 and under the
+    rear boots by −θ/2 (fraction 1), never more than the pan joints between them allow
+    (boot spacing / pan length joints of ±3° vertical (and twist), ±1° lateral, model.md
+    §2.6)."""
+    from shearer_doe.dynamics.system import condition_rotations
+
+    full = load_parameters({})
+    p = with_overrides(full, {key: angle})
+    joints = full["body"]["boot_spacing_m"] / full["excitation"]["pan_length_m"]
+    bend = min(angle, joints * full["conveyor"][limit_key])
+    m = build_model(p, duration_s=0.2, seed=0)
+    rot = condition_rotations(m.p, m.boot_points)
+    front = m.boot_points[:, 0] > 0
+    np.testing.assert_allclose(rot[front, axis], math.radians(bend) / 2, rtol=1e-12)
+    np.testing.assert_allclose(rot[~front, axis], -math.radians(bend) / 2, rtol=1e-12)
+    others = [k for k in range(3) if k != axis]
+    assert np.all(rot[:, others] == 0.0)
+
+
+def test_the_leading_drum_sumps_with_its_resistance_turned_by_the_swing():
+    """Oblique cutting (model.md §1.5): the front drum's lateral force out of the wall grows
+    by κ_x F_y0 tan γ; the rear drum's does not change. F_y0 = η P / (ω R) from torque."""
+    from shearer_doe.dynamics.excitation import drum_mean_forces
+
+    full = load_parameters({})
+    e = full["excitation"]
+    f_y0 = e["efficiency"] * e["cutting_power_w"] / (e["drum_speed_rpm"] * math.pi / 30)
+    f_y0 /= e["drum_radius_m"]
+    level = drum_mean_forces(full)
+    swung = drum_mean_forces(with_overrides(full, {"condition.swing_deg": 3.0}))
+    assert level[0, 2] == pytest.approx(e["kappa_z"] * f_y0, rel=1e-12)
+    assert swung[0, 2] - level[0, 2] == pytest.approx(
+        e["kappa_x"] * f_y0 * math.tan(math.radians(3.0)), rel=1e-12
+    )
+    np.testing.assert_array_equal(swung[1], level[1])
+    np.testing.assert_array_equal(swung[0, :2], level[0, :2])
