@@ -143,6 +143,31 @@ def _run(setup, dt_s: float, settings: dict, stepper) -> tuple[dict, float]:
         _SIM.integrate_rk4 = original
 
 
+def run(
+    seconds: float = 4.0,
+    runs=(1, 11),
+    steps_us=(10.0, 25.0, 50.0, 100.0),
+    refresh: int = 20,
+):
+    """Yield one line per L16 run and step: ROS2's boot-RMS deviation from rk4 at 25 µs."""
+    plan = make_plan(load_experiment(ROOT / "experiments" / "thesis-l16" / "experiment.toml"))
+    settings = dict(duration_s=seconds + 1.0, discard_s=1.0, fs_out_hz=2000.0)
+    stepper = _ros2_stepper(refresh)
+    for setup in run_setups(plan, runs=list(runs)):
+        _run(setup, 1e-4, dict(settings, duration_s=1.2), stepper)  # compile
+        ref, wall_ref = _run(setup, 25e-6, settings, None)
+        yield f"L16 run {setup.run}: rk4 25 us reference, {wall_ref:.2f} s wall"
+        for dt in steps_us:
+            rms, wall = _run(setup, dt * 1e-6, settings, stepper)
+            rel = {k: abs(rms[k] / ref[k] - 1) for k in NAMES}
+            worst = max(rel, key=rel.get)
+            yield (
+                f"  ros2 {dt:5.1f} us (J every {refresh} steps): max |dRMS|/RMS "
+                f"{100 * rel[worst]:7.2f} % ({worst}), wall ratio to rk4 25 us "
+                f"{wall / wall_ref:5.2f}"
+            )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=4.0)
@@ -150,23 +175,8 @@ def main() -> None:
     ap.add_argument("--steps-us", type=float, nargs="+", default=[10.0, 25.0, 50.0, 100.0])
     ap.add_argument("--refresh", type=int, default=20, help="steps between Jacobians")
     args = ap.parse_args()
-    plan = make_plan(load_experiment(ROOT / "experiments" / "thesis-l16" / "experiment.toml"))
-    settings = dict(duration_s=args.seconds + 1.0, discard_s=1.0, fs_out_hz=2000.0)
-    stepper = _ros2_stepper(args.refresh)
-    for setup in run_setups(plan, runs=args.runs):
-        _run(setup, 1e-4, dict(settings, duration_s=1.2), stepper)  # compile
-        ref, wall_ref = _run(setup, 25e-6, settings, None)
-        print(f"L16 run {setup.run}: rk4 25 us reference, {wall_ref:.2f} s wall", flush=True)
-        for dt in args.steps_us:
-            rms, wall = _run(setup, dt * 1e-6, settings, stepper)
-            rel = {k: abs(rms[k] / ref[k] - 1) for k in NAMES}
-            worst = max(rel, key=rel.get)
-            print(
-                f"  ros2 {dt:5.1f} us (J every {args.refresh} steps): max |dRMS|/RMS "
-                f"{100 * rel[worst]:7.2f} % ({worst}), wall ratio to rk4 25 us "
-                f"{wall / wall_ref:5.2f}",
-                flush=True,
-            )
+    for line in run(args.seconds, args.runs, args.steps_us, args.refresh):
+        print(line, flush=True)
 
 
 if __name__ == "__main__":

@@ -14,7 +14,7 @@ import sys
 import benchmarks
 
 #: Benchmarks outside the ``bench_*`` naming, run after those.
-EXTRA = ("cluster_scaling",)
+EXTRA = ("cluster_scaling", "implicit_step")
 
 
 def main() -> int:
