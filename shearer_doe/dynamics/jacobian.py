@@ -21,7 +21,7 @@ FD_STEP = np.where(
 )  # positions m (rad), velocities m/s, bristle deflections m: far below their working scales
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _fd_jacobians(m, y, t, step, jac, djac):  # pragma: no cover - compiled
     out_p, out_m = np.empty(N_STATE), np.empty(N_STATE)
     d_p, d_m = np.zeros(N_DIAG), np.zeros(N_DIAG)
@@ -46,7 +46,7 @@ def jacobians(k: KernelModel, y: NDArray, t_s: float) -> tuple[NDArray, NDArray]
     return jac, djac
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _fd_columns(m, y, t, step, cols, jac):  # pragma: no cover - compiled
     out_p, out_m = np.empty(N_STATE), np.empty(N_STATE)
     diag = np.zeros(N_DIAG)

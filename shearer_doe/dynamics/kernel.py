@@ -75,7 +75,11 @@ __all__ = [
     "rhs_callable",
 ]
 
-_JIT = {"cache": True, "nogil": True}
+_JIT = {
+    "cache": True,
+    "nogil": True,
+    "error_model": "numpy",
+}  # IEEE: x / 0 is inf, not an exception
 _KIND = np.array(RECORD_KIND, dtype=np.int64)
 _INDEX = np.array(RECORD_INDEX, dtype=np.int64)
 

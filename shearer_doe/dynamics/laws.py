@@ -51,7 +51,11 @@ __all__ = [
 LAW_CODES = {"coulomb": 0, "stribeck": 1, "lugre": 2}
 CONTACT_DAMPING_CODES = {"hunt-crossley": 0, "lankarani-nikravesh": 1}
 
-_JIT = {"cache": True, "nogil": True}
+_JIT = {
+    "cache": True,
+    "nogil": True,
+    "error_model": "numpy",
+}  # IEEE: x / 0 is inf, not an exception
 
 
 class FrictionParams(NamedTuple):
@@ -187,6 +191,8 @@ def mesh_stiffness(k1, contact_ratio, transition, phase):
     ramps centred on the square wave's edges, so the mean is kept), evaluated exactly: no
     truncated series, no Gibbs ringing.
     """
+    if not math.isfinite(phase):  # a diverging step: leave it to the caller's finite check
+        return k1
     duty = contact_ratio - 1.0
     tau = min(transition, duty, 1.0 - duty)
     u = phase / (2.0 * math.pi)
@@ -212,8 +218,12 @@ def start_ramp(t, ramp_s):
 
 @njit(**_JIT)
 def segment(x0, dx, n, x):
-    """Index k of the profile segment [x0 + k dx, x0 + (k + 1) dx] holding x (clamped)."""
-    k = int(math.floor((x - x0) / dx))  # noqa: RUF046 (numba typing)
+    """Index k of the profile segment [x0 + k dx, x0 + (k + 1) dx] holding x (clamped; 0 for
+    a non-finite x, so that a diverging step ends as a non-finite state, not a crash)."""
+    u = (x - x0) / dx
+    if not math.isfinite(u):
+        return 0
+    k = int(math.floor(u))  # noqa: RUF046 (numba typing)
     if k < 0:
         return 0
     if k > n - 2:

@@ -41,6 +41,7 @@ from shearer_doe.dynamics.layout import (
     D_FACE,
     D_GOAF,
     D_HOOK,
+    D_MESH,
     D_NORMAL,
     D_TOP,
     N_DIAG,
@@ -270,16 +271,26 @@ _CONTACTS = [(f"{BOOTS[i]} top face", D_TOP + i) for i in range(4)] + [
     for part, d in (("hook", D_HOOK), ("goaf flank", D_GOAF), ("face flank", D_FACE))
 ]
 _CONTACT_ROWS = np.array([d for _, d in _CONTACTS])
+_MESH_ROWS = np.array([D_MESH, D_MESH + 1])
 _VEL_ROWS = np.array([V0 + boot_q(i) + k for i in range(4) for k in (0, 2)])  # x, z
 _GAP_ROWS = np.array([boot_q(i) + k for i in range(2) for k in (1, 2)])  # guides' y, z
 
 
-def _contact_flags(model, diag0, force_rms, vel_rms, gap_rms, v_h) -> list[str]:
+def _contact_flags(model, diag0, force_rms, vel_rms, gap_rms, v_h, mesh_rms=()) -> list[str]:
     """Why the linearisation would not hold: a loaded contact whose force swings (±2σ)
-    through zero, an open one whose gap the motion closes, a boot whose sliding velocity swings
+    through zero, an open one whose gap to its rail the motion closes, a mesh whose force
+    swings through zero (the wheel crosses its backlash), a boot whose sliding velocity swings
     through zero (it sticks) or whose lateral slip is not small against the haulage speed
     (the friction's direction turns non-linearly)."""
     flags = []
+    for jw, sigma in enumerate(mesh_rms):
+        mean = diag0[D_MESH + jw]
+        if 2 * sigma > abs(mean):
+            side = ("front", "rear")[jw]
+            flags.append(
+                f"{side} drive wheel: its mesh force swings by ±{2 * sigma:.3g} N about "
+                f"{mean:.3g} N: it crosses the backlash"
+            )
     clear = {
         "hook": model.p["boot"]["clearance_vertical_m"],
         "flank": model.p["boot"]["clearance_lateral_m"],
@@ -298,8 +309,8 @@ def _contact_flags(model, diag0, force_rms, vel_rms, gap_rms, v_h) -> list[str]:
             gap = gap_rms[2 * i + (0 if kind == "hook" else 1)]
             if 2 * gap > clear[kind]:
                 flags.append(
-                    f"{name}: the boot moves ±{2 * gap:.3g} m against a clearance of "
-                    f"{clear[kind]:.3g} m: it closes"
+                    f"{name}: the boot moves ±{2 * gap:.3g} m against its rail, with a "
+                    f"clearance of {clear[kind]:.3g} m: it closes"
                 )
     for i, name in enumerate(BOOTS):
         if 2 * vel_rms[2 * i] > v_h:
@@ -432,12 +443,18 @@ def linear_response(
         return LinearResult(np.zeros(0), {}, nan, (flag,), lam, operating)
     settle_s = min(5.0 * modal.slowest_decay_s(), _MAX_SETTLE_S)  # the start's transient
     fs_hz = fs_out_hz * oversample
-    w, d = _excitation(params, seed, flat, y, diag0, t_s, settle_s + duration_s, fs_hz, length_s)
-    acc, force, vel, gap = _responses(modal, jac, djac, w, d, settle_s, fs_hz, oversample)
+    w, d, rails = _excitation(
+        params, seed, flat, y, diag0, t_s, settle_s + duration_s, fs_hz, length_s
+    )
+    acc, force, vel, gap, mesh = _responses(
+        modal, jac, djac, w, d, settle_s, fs_hz, oversample, rails
+    )
     nperseg = _nperseg(fs_out_hz, acc.shape[1], modal.narrowest_bandwidth_hz(fs_out_hz / 2))
     f, psd = signal.welch(acc, fs=fs_out_hz, nperseg=nperseg)
     band = f > 0
-    flags = _contact_flags(flat, diag0, force.std(axis=1), vel.std(axis=1), gap.std(axis=1), v_h)
+    flags = _contact_flags(
+        flat, diag0, force.std(axis=1), vel.std(axis=1), gap.std(axis=1), v_h, mesh.std(axis=1)
+    )
     flags += _joint_flags(params, diag0)
     return LinearResult(
         f[band],
@@ -479,6 +496,7 @@ def _excitation(params, seed, flat, y, diag0, t_s, record_s, fs_hz, length_s):
     _path_excitation(small, y, v, t_s, 1.0 / fs_hz, n, _W_ROWS, w, d)
     w /= _EPS
     d = (d - diag0[:, None]) / _EPS
+    rails = _rails_under_guides(small.geom, flat.kernel.geom, y, v, n, fs_hz) / _EPS
     me = params["mesh"]
     steady = _steady(flat).kernel
     mesh = steady._replace(
@@ -496,24 +514,45 @@ def _excitation(params, seed, flat, y, diag0, t_s, record_s, fs_hz, length_s):
     for rows, series in ((wp, w), (dp, d)):
         for r in np.flatnonzero(np.ptp(rows, axis=1) > 0):
             series[r] += np.interp(phase, grid, np.append(rows[r], rows[r, 0]))
-    return w, d + diag0[:, None]
+    return w, d + diag0[:, None], rails
 
 
-def _responses(modal, jac, djac, w, d, settle_s, fs_hz, oversample):
-    """Boot and body accelerations, contact forces, boot velocities and guide displacements
-    along the run (after ``settle_s``), decimated to the output rate."""
+def _rails_under_guides(geom, straight, y, v, n, fs_hz) -> NDArray:
+    """Height and lateral position of the rail ``geom`` against the ``straight`` one under
+    each guiding boot's face along the carried reference (4, n): rows y, z of the front
+    guide, then of the rear one, in the order of ``_GAP_ROWS``, so that a boot's gap to its
+    rail is its deviation minus these."""
+    x_grid = geom.rail_x0 + geom.rail_dx * np.arange(geom.rail_top.size)
+    top, lateral = geom.rail_top - straight.rail_top, geom.rail_lateral - straight.rail_lateral
+    t = np.arange(n) / fs_hz
+    out = np.empty((4, n))
+    for i in range(2):
+        x = y[boot_q(i)] + v[boot_q(i)] * t
+        out[2 * i] = np.interp(x, x_grid, top)
+        out[2 * i + 1] = np.interp(x, x_grid, lateral)
+    return out
+
+
+def _responses(modal, jac, djac, w, d, settle_s, fs_hz, oversample, rails):
+    """Boot and body accelerations, contact forces, boot velocities, the guiding boots' gaps
+    to their rails (their deviation minus ``rails``) and the mesh forces along the run (after
+    ``settle_s``), decimated to the output rate."""
     n0 = int(settle_s * fs_hz)
     spread = np.ptp(w, axis=1)
     live = spread > 1e-9 * spread.max()  # most rows stay at rest (but for round-off)
     acc_rows = np.array(_ACC_ROWS)
     eye = np.eye(N_STATE)
     # accelerations J η + w; contact forces ∂diag/∂y η plus their own variation along the path
-    c = np.vstack([jac[acc_rows], djac[_CONTACT_ROWS], eye[_VEL_ROWS], eye[_GAP_ROWS]])
+    c = np.vstack(
+        [jac[acc_rows], djac[_CONTACT_ROWS], eye[_VEL_ROWS], eye[_GAP_ROWS], djac[_MESH_ROWS]]
+    )
     out = modal.respond(w[live], _W_ROWS[live], fs_hz, c).real
     k = acc_rows.size
     out[:k] += w[acc_rows - V0]  # _W_ROWS begin with the velocity rows, in order
     out[k : k + 10] += d[_CONTACT_ROWS]
+    out[k + 18 : k + 22] -= rails
+    out[k + 22 :] += d[_MESH_ROWS]
     out = out[:, n0 - n0 % oversample :]
     if oversample > 1:
         out = signal.decimate(out, oversample, ftype="fir", axis=1)
-    return out[:k], out[k : k + 10], out[k + 10 : k + 18], out[k + 18 :]
+    return out[:k], out[k : k + 10], out[k + 10 : k + 18], out[k + 18 : k + 22], out[k + 22 :]

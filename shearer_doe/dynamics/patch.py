@@ -42,7 +42,7 @@ __all__ = [
 LIFTED, POLYGONAL, QUADRILATERAL = 0, 1, 2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def polygon_moments(xs, ys, n):
     """Area moments of a simple polygon (vertices in order, either orientation).
 
@@ -64,7 +64,7 @@ def polygon_moments(xs, ys, n):
     )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _corner(i, ha, hb):
     """Corner i (mod 4) of the centred rectangle, counter-clockwise from (-a/2, -b/2)."""
     i %= 4
@@ -77,7 +77,7 @@ def _corner(i, ha, hb):
     return -ha, hb
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _edge(x0, y0, x1, y1):
     """One polygon edge's Green's-theorem terms (see :func:`polygon_moments`)."""
     c = x0 * y1 - x1 * y0
@@ -91,7 +91,7 @@ def _edge(x0, y0, x1, y1):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def face_integrals(a, b, d0, t_xi, t_eta):
     """∫δ dA, ∫ξδ dA, ∫ηδ dA and the area of the part of the a x b face where δ > 0, and the
     regime.
@@ -158,7 +158,7 @@ def face_integrals(a, b, d0, t_xi, t_eta):
     return i0, i_xi, i_eta, area, POLYGONAL
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def face_damping_chi(kw, area, i0, mass, zeta, onset):
     """Damping of a Winkler face as a multiplier of its elastic force (s/m).
 
@@ -176,7 +176,7 @@ def face_damping_chi(kw, area, i0, mass, zeta, onset):
     return 2.0 * zeta * math.sqrt(kw * area * mass) * ramp / (kw * i0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def face_contact(a, b, k, zeta, mass, onset, d0, t_xi, t_eta, ddot):
     """Normal force of a Winkler face with its damping, and its moments.
 

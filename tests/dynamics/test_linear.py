@@ -166,10 +166,30 @@ def test_the_response_to_the_rail_is_stationary_on_a_long_record():
     jac, djac = _jacobians(_steady(flat).kernel, y, 1.0)
     diag0 = np.zeros(N_DIAG)
     rhs(1.0, y, _steady(flat).kernel, np.empty(N_STATE), diag0)
-    w, d = _excitation(params, 7, flat, y, diag0, 1.0, 20.0, 8000.0, 24.0)
-    _, force, _, _ = _responses(_Modal.of(jac), jac, djac, w, d, 0.0, 8000.0, 4)
+    w, d, rails = _excitation(params, 7, flat, y, diag0, 1.0, 20.0, 8000.0, 24.0)
+    _, force, _, gap, _ = _responses(_Modal.of(jac), jac, djac, w, d, 0.0, 8000.0, 4, rails)
     blocks = force[:4].reshape(4, 4, -1).std(axis=2)  # 5-s blocks of the top-face forces
     assert (blocks.max(axis=1) < 1.6 * blocks.min(axis=1)).all(), blocks  # it grew 30-fold
+    # a guiding boot pressed on its rail by the weight rides it: its gap to the rail (what a
+    # clearance flag must judge) moves a small fraction of what the rail itself wanders
+    wander = signal.decimate(rails, 4, ftype="fir", axis=1)[:, : gap.shape[1]]
+    vertical = [0, 2]
+    assert (gap[vertical].std(axis=1) < 0.25 * wander[vertical].std(axis=1)).all()  # 0.06-0.09
+
+
+def test_a_drive_wheel_crossing_its_backlash_is_flagged():
+    """Nearly frictionless boots (μ 0.005) leave the mesh a mean force of a few newtons, less
+    than the exciter's swing along the rail: the time-domain model shows the mesh force at
+    zero (inside the backlash) part of the time, and the route must say it does not hold."""
+    slick = with_overrides(
+        PROTOTYPE,
+        {**SMOOTH, "friction.mu_coulomb": 0.005, "friction.mu_static": 0.006},
+    )
+    res = linear_response(slick, seed=1, duration_s=3.0)
+    assert any("backlash" in f for f in res.flags), res.flags
+    run = simulate(slick, SimSettings(duration_s=4.0, discard_s=1.0, fs_out_hz=2000.0), seed=1)
+    mesh = run.channels["mesh_front"]
+    assert np.mean(mesh < 0.05 * mesh.mean()) > 0.01  # at (or through) zero at times
 
 
 def test_boots_riding_the_joint_ridges_are_flagged():
