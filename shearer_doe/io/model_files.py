@@ -102,9 +102,9 @@ CHOICES = (
     "cross-tilt, fraction 0, would leave every face flat on its rail); oblique cutting "
     "snakes the conveyor by the full swing angle (`swing_bend_fraction = 1`) and the "
     "leading drum sumps into the wall (`sumping_lateral_gain = 1`: its lateral force grows "
-    "by κ_x F_y0 |tan γ|, its haulage resistance turned by the swing). The thesis gives the conditions by name and "
-    "angle only (model.md §4.3), so these are the simplest geometries that put the angle "
-    "into the contact. A bend is capped by the pan joints between the front and rear "
+    "by κ_x F_y0 |tan γ|, its haulage resistance turned by the swing). The thesis gives "
+    "the conditions by name and angle only (model.md §4.3), so these are the simplest "
+    "geometries that put the angle into the contact. A bend is capped by the pan joints between the front and rear "
     "boots (`conveyor.joint_limit_vertical_deg = 3`, `joint_limit_lateral_deg = 1` per "
     "joint, the design limits of model.md §2.6, a twist like a vertical bend; boot spacing / "
     "pan length = 3.3 joints at full scale): pitch and roll beyond 10° and swing beyond 3.3° "
@@ -116,8 +116,9 @@ CHOICES = (
     "load (c = χ F), which at full scale gave a loaded flat boot ζ ≈ 1.3 and the body bounce "
     "mode several per cent of extra damping. The damping fades in over the first "
     "`contact_damping_onset_m` (2 µm full scale, 0.2 µm at 1:10, a small fraction of the "
-    "static penetrations, 30-300 µm at full scale and about 3 µm at 1:10) so a face touches down without a force "
-    "jump; across the rack a flank damps the guiding boot with its drive wheel.",
+    "static penetrations, 30-300 µm at full scale and about 3 µm at 1:10) so a face "
+    "touches down without a force jump; across the rack a flank damps the guiding boot "
+    "with its drive wheel.",
     "- **Conveyor lateral stiffness** (`conveyor.lateral_stiffness_n_per_m = 4e7`, [E]): the "
     "advancing jack behind a pan, E_oil A / L for a 0.1 m bore and 0.3 m of oil column; the "
     "swing interference presses the flanks against it in series with the flank contact.",
