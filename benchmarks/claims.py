@@ -1,6 +1,6 @@
 """The thesis's claims 5-14 on the full-scale model, and the field anchor.
 
-Runs the pitch, roll and swing sweeps of ``experiments/*-sweep`` (full factorials, three
+Runs the pitch, roll and swing sweeps of ``experiments/*-sweep`` (full factorials, five
 seeded replicates under common random numbers, 60 s records on the MG500/1130), classifies
 every claim (``shearer_doe.analysis.claims``) and prints the table the README quotes; then the
 full-scale model at normal cutting and 4 m/min beside the group's 2016 field test.

@@ -1,13 +1,13 @@
 """The thesis's claims 5-14 (model.md §4.3) on the full-scale model, as measured.
 
 The sweeps are ``experiments/{pitch,roll,swing}-sweep``: full factorials of one angle on the
-MG500/1130 (where the thesis made them), three seeded replicates under common random numbers,
+MG500/1130 (where the thesis made them), five seeded replicates under common random numbers,
 60 s records. Each claim is classified by ``shearer_doe.analysis.claims`` from the replicates'
 relative slopes and their 95 % intervals. The expected classification is the one measured and
 quoted in the README's claims table; a change of the model that moves a claim fails here, so the
 table cannot silently go stale. Strict: no xfail.
 
-The 45 runs take about 2 h on one core; they are resumable and kept in
+The 75 runs take about 55 min on two cores (2 h on one); they are resumable and kept in
 ``$SHEARER_DOE_SWEEPS`` (default ``.cache/claims-sweeps``), so a rerun after an unrelated change
 reuses them (the run key covers the parameters, the settings and the model code).
 """
