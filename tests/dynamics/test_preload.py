@@ -14,13 +14,14 @@ from shearer_doe.dynamics.system import build_model, forces, initial_state
 
 MODEL = scale_parameters(load_parameters({}))[0]
 COL = {name: k for k, (name, _) in enumerate(CHANNELS)}
-QUIET = {  # no excitation, no drive, a straight rail on a uniform incline: just the weight
+QUIET = {  # no excitation, no drive, a straight rail on a uniform incline (or cross-tilt)
     "excitation.front_drum_load_scale": 0.0,
     "excitation.rear_drum_load_scale": 0.0,
     "excitation.joint_angle_vertical_deg": 0.0,
     "excitation.joint_angle_lateral_deg": 0.0,
     "operation.haulage_speed_m_min": 0.0,
     "condition.pitch_bend_fraction": 0.0,
+    "condition.roll_twist_fraction": 0.0,
 }
 
 
