@@ -23,17 +23,17 @@ from shearer_doe.analysis.claims import classify_claims
 ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.slow
 
-MEASURED = {
-    5: "unresolved",
+MEASURED = {  # 2026-12-18: five replicates (four on pitch and swing, two on roll: tipping)
+    5: "contradicted",
     6: "unresolved",
     7: "unresolved",
     8: "unresolved",
     9: "unresolved",
     10: "unresolved",
-    11: "contradicted",
+    11: "unresolved",
     12: "unresolved",
-    13: "contradicted",
-    14: "contradicted",
+    13: "unresolved",
+    14: "unresolved",
 }
 
 
