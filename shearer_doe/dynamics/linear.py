@@ -289,7 +289,7 @@ def _contact_flags(model, diag0, force_rms, vel_rms, gap_rms, v_h, mesh_rms=()) 
             side = ("front", "rear")[jw]
             flags.append(
                 f"{side} drive wheel: its mesh force swings by ±{2 * sigma:.3g} N about "
-                f"{mean:.3g} N: it crosses the backlash"
+                f"{mean:.3g} N: its teeth separate (it rattles in the backlash)"
             )
     clear = {
         "hook": model.p["boot"]["clearance_vertical_m"],

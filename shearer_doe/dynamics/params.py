@@ -393,13 +393,16 @@ SCHEMA: dict[str, dict[str, Param]] = {
             2.0,
         ),
         "roll_twist_fraction": _p(
-            1.0,
+            0.0,
             "-",
             "R",
             "rolling: how much of the roll angle the conveyor twists by across the boot "
             "spacing (±fraction·β/2 at the front and rear boots: their faces tilt about x "
             "against their rails, model.md §1.5, §8); 0 = a uniform cross-tilt, whose effect "
-            "on the contacts is only the flank closure and the load transfer",
+            "on the contacts is the flank closure and the load transfer. A twist beyond "
+            "2 c/w (the hook clearance over the guiding face's width, 3.4° at full scale) "
+            "jams the rigid guiding boots between rail and hook: the pans' torsional "
+            "compliance that would relieve it is not modelled",
             0.0,
             2.0,
         ),

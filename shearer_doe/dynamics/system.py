@@ -273,8 +273,8 @@ def condition_rotations(p, boots: NDArray) -> NDArray:
     machine (gravity is tilted by the mean pitch and roll) and, by a fraction of it [R], how
     much that orientation changes across the boot spacing: the conveyor bends vertically
     (pitching, ``condition.pitch_bend_fraction``, 1 by default: it climbs onto the incline
-    under the machine), twists (rolling, ``roll_twist_fraction``, 1: it tilts across onto
-    the slope under the machine, so the faces tilt about x against their rails) or
+    under the machine), twists (rolling, ``roll_twist_fraction``, 0: a uniform cross-tilt;
+    a twist tilts the faces about x against their rails) or
     bends horizontally (oblique cutting, ``swing_bend_fraction``, 1: the snaked conveyor), so
     the pans under the front boots turn by +fraction·θ/2 against the rigid body and those
     under the rear boots by −fraction·θ/2 (model.md §8: the body spans several pans).

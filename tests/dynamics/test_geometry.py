@@ -308,7 +308,7 @@ def test_condition_turns_front_and_rear_rails_by_half_the_angle_within_the_joint
     from shearer_doe.dynamics.system import condition_rotations
 
     full = load_parameters({})
-    p = with_overrides(full, {key: angle})
+    p = with_overrides(full, {key: angle, "condition.roll_twist_fraction": 1.0})
     joints = full["body"]["boot_spacing_m"] / full["excitation"]["pan_length_m"]
     bend = min(angle, joints * full["conveyor"][limit_key])
     m = build_model(p, duration_s=0.2, seed=0)

@@ -186,7 +186,7 @@ def test_a_drive_wheel_crossing_its_backlash_is_flagged():
         {**SMOOTH, "friction.mu_coulomb": 0.005, "friction.mu_static": 0.006},
     )
     res = linear_response(slick, seed=1, duration_s=3.0)
-    assert any("backlash" in f for f in res.flags), res.flags
+    assert any("teeth separate" in f for f in res.flags), res.flags
     run = simulate(slick, SimSettings(duration_s=4.0, discard_s=1.0, fs_out_hz=2000.0), seed=1)
     mesh = run.channels["mesh_front"]
     assert np.mean(mesh < 0.05 * mesh.mean()) > 0.01  # at (or through) zero at times
