@@ -17,13 +17,18 @@ from shearer_doe.dynamics.patch import (
 A_M, B_M = 0.05, 0.02  # a 1:10 boot face
 
 
-def _quadrature(a, b, d0, tx, te, n=1200):
-    """Midpoint rule on an n x n grid of the face, δ clipped at 0."""
+def _grid(a, b, n):
+    """Cell centres (ξ, η) of an n x n midpoint grid on the a x b face, and a cell's area."""
     xi = (np.arange(n) + 0.5) / n * a - a / 2
     eta = (np.arange(n) + 0.5) / n * b - b / 2
     X, E = np.meshgrid(xi, eta, indexing="ij")
+    return X, E, a * b / n**2
+
+
+def _quadrature(a, b, d0, tx, te, n=1200):
+    """Midpoint rule on an n x n grid of the face, δ clipped at 0."""
+    X, E, da = _grid(a, b, n)
     d = np.maximum(d0 + tx * X + te * E, 0.0)
-    da = a * b / n**2
     return d.sum() * da, (X * d).sum() * da, (E * d).sum() * da
 
 
@@ -98,11 +103,8 @@ def test_active_area_of_the_edge_strip_and_tangent_stiffness():
     te=st.floats(-2e-3, 2e-3),
 )
 def test_active_area_equals_the_pressed_cells(d0, tx, te):
-    n = 1000
-    xi = (np.arange(n) + 0.5) / n * A_M - A_M / 2
-    eta = (np.arange(n) + 0.5) / n * B_M - B_M / 2
-    X, E = np.meshgrid(xi, eta, indexing="ij")
-    pressed = np.count_nonzero(d0 + tx * X + te * E > 0) * A_M * B_M / n**2
+    X, E, da = _grid(A_M, B_M, 1000)
+    pressed = np.count_nonzero(d0 + tx * X + te * E > 0) * da
     np.testing.assert_allclose(
         face_integrals(A_M, B_M, d0, tx, te)[3], pressed, atol=4e-3 * A_M * B_M
     )
