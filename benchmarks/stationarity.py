@@ -69,10 +69,10 @@ def summarise(runs: dict) -> list[str]:
     for n in BOOT_CHANNELS:
         rms = np.array([runs[s][n]["rms"] for s in seeds])
         spread.append(rms.std(ddof=1) / rms.mean())
-        halves = 100 * np.array([runs[s][n]["halves"] for s in seeds])
+        halves_pct = 100 * np.array([runs[s][n]["halves"] for s in seeds])
         lines.append(
             f"  {n:16s} rms {np.array2string(rms, precision=3)}  replicate spread "
-            f"{100 * spread[-1]:5.1f} %  halves {np.array2string(halves, precision=1)} %"
+            f"{100 * spread[-1]:5.1f} %  halves {np.array2string(halves_pct, precision=1)} %"
         )
     head = [
         f"replicates: spread of the boot RMS across seeds median {100 * np.median(spread):.1f} %"
