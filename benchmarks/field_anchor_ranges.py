@@ -10,7 +10,10 @@ case (3 seeds x 30 s, as :func:`benchmarks.claims.field_anchor`) at each end of 
 ranges, one at a time and both together, and prints the bounce frequency (closed form,
 :func:`~shearer_doe.dynamics.system.body_bounce`) with the body's vertical RMS against the
 171.83 mm/s² of the 2016 field test. It tunes nothing: it says which documented value, if any,
-would bring the model to the field. The rear flat boot's lowest force is that of the recorded
+would bring the model to the field. Three more variants say what carries the response: the
+picks per drum [E] at 48 (the pick line at 24 Hz, off the bounce), the drum-level fluctuation's
+process of second order (its spectrum falls as f^-4, not f^-2, at the bounce), and both. The
+rear flat boot's lowest force is that of the recorded
 (anti-alias filtered, 200 Hz) channel: at a lift-off its samples can ring a little below zero,
 though the contact force itself is never tensile (``tests/dynamics/test_system.py`` checks it
 at every integrator step).
@@ -49,6 +52,14 @@ VARIANTS = {
         "boot.connection_stiffness_n_per_m": 1e9,
         "boot.connection_damping_ratio": 0.05,
     },
+    # what carries the response (the review of 2026-12-24): the pick line against the bounce,
+    # and the drum-level fluctuation's f^-2 tail at the bounce
+    "48 picks (pick line at 24 Hz)": {"excitation.picks": 48.0},
+    "second-order fluctuation": {"excitation.fluctuation_order": 2},
+    "48 picks, second-order fluctuation": {
+        "excitation.picks": 48.0,
+        "excitation.fluctuation_order": 2,
+    },
 }
 
 
@@ -76,7 +87,7 @@ def run(seconds: float = 30.0, workers: int = 2, seeds=(1, 2, 3)) -> list[str]:
         half = t_half_width(rms)
         omega, _ = body_bounce(with_overrides(base, overrides))
         lines.append(
-            f"{name:38s} bounce {omega / (2 * math.pi):5.1f} Hz  body y RMS "
+            f"{name:40s} bounce {omega / (2 * math.pi):5.1f} Hz  body y RMS "
             f"{rms.mean():6.0f} ± {half:4.0f} mm/s²  ratio {rms.mean() / FIELD_MM_S2:4.2f}  "
             f"rear flat min {low / 1000:6.1f} kN (200-Hz record)"
         )

@@ -7,13 +7,15 @@
   angle φ from the direction of travel carries a force proportional to its chip, h cos φ (the
   crescent chip), tangential against its motion, κ_x of it radially and κ_z axially; every
   pass of every pick draws its own strength, 1 + CoV ε [E]; the coal's drum-level cutting
-  resistance varies as R(t) = R0 (1 + K_D ξ(t)), ξ a unit-variance Ornstein-Uhlenbeck process
-  correlated over one drum revolution [R]. The tangential sum is the drum torque over its
+  resistance varies as R(t) = R0 (1 + K_D ξ(t)), ξ a unit-variance Gauss-Markov process
+  (Ornstein-Uhlenbeck, or of second order: ``fluctuation_order``) correlated over one drum
+  revolution [R]. The tangential sum is the drum torque over its
   radius, T/R (:func:`drum_torques_n_m`: the motor's rated torque at the reference haulage
   speed, growing with the chip thickness; the trailing drum's a fraction of the leading's),
   so over a half turn the resultant is (π/4) T/R; the couple T about the drum centre is part
-  of the load. The trailing drum's picks leave its cut at full chip thickness (the coal above
-  was taken by the leading drum), which gives its load a real pick-passing content.
+  of the load. The trailing drum's picks cross the top of its cut at full chip thickness (the coal
+  above was taken by the leading drum) — entering it there when the drum turns down (shipped),
+  leaving when up —, which gives its load a real pick-passing content.
 * **Exciter** (``"exciter"``, the 1:10 prototype, which cannot cut coal, model.md §8): an
   imposed force at each drum position, a fraction of the machine's weight [E]: static part,
   periodic part (fundamental and second harmonic, deterministic) and band-limited random
@@ -43,6 +45,7 @@ __all__ = [
     "drum_arcs_rad",
     "drum_mean_forces",
     "drum_torques_n_m",
+    "gauss_markov",
     "load_series",
     "rail_profile",
     "streams",
@@ -217,6 +220,24 @@ def _ou(n: int, dt: float, tau: float, rng: np.random.Generator) -> NDArray:
     return signal.lfilter([1.0], [1.0, -a], eps)
 
 
+def gauss_markov(n: int, dt: float, tau: float, order: int, rng: np.random.Generator) -> NDArray:
+    """Unit-variance Gauss-Markov process of ``order`` 1 or 2 on the grid ``k dt`` (causal).
+
+    Order 1 is the Ornstein-Uhlenbeck process, autocorrelation exp(−|τ|/T) (spectrum ∝ 1 /
+    (1 + ω²T²)). Order 2 passes it through the same first-order lag once more: the AR(2)
+    process with a double pole at a = exp(−dt/T), autocorrelation a^k (1 + k (1 − a²)/(1 + a²)),
+    i.e. (1 + |τ|/T) exp(−|τ|/T) (spectrum ∝ 1 / (1 + ω²T²)²), scaled by its variance
+    (1 + a²)/(1 + a)² to unit variance. Both draw the same normals, in time order, so a longer
+    run extends the same realisation.
+    """
+    x = _ou(n, dt, tau, rng)
+    if order == 1:
+        return x
+    a = math.exp(-dt / tau)
+    y = signal.lfilter([1.0 - a], [1.0, -a], x)
+    return y * (1.0 + a) / math.sqrt(1.0 + a * a)
+
+
 def streams(seed: int) -> dict[str, np.random.Generator]:
     """Independent generators for every random input of a run, spawned from its seed."""
     names = (
@@ -252,7 +273,7 @@ def _drums(p: dict, duration_s: float, rng: dict) -> LoadSeries:
         draws = rng[f"strength_{side}"].standard_normal((n_rev, n_picks))
         strengths = np.clip(1 + e["coal_strength_cov"] * draws, 0.2, None)
         tau = e["fluctuation_correlation_rev"] * 60 / e["drum_speed_rpm"]
-        xi = _ou(n, dt, tau, rng[f"resistance_{side}"])
+        xi = gauss_markov(n, dt, tau, int(e["fluctuation_order"]), rng[f"resistance_{side}"])
         mean_c = n_picks / (2 * math.pi) * _arc_means(lo, hi)[0]  # ⟨Σ c⟩ at unit strength
         if mean_c <= 0.0 or torque == 0.0:
             continue

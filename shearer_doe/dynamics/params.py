@@ -336,12 +336,25 @@ SCHEMA: dict[str, dict[str, Param]] = {
             "-",
             "G",
             "K_D of R(t) = R0 (1 + K_D xi(t)): the drum-level fluctuation of the coal's "
-            "cutting resistance (xi: unit variance, Ornstein-Uhlenbeck)",
+            "cutting resistance (xi: unit variance, a Gauss-Markov process of order "
+            "fluctuation_order)",
             0.0,
             1.0,
         ),
         "fluctuation_correlation_rev": _pos(
             1.0, "-", "R", "correlation time of xi(t), in drum revolutions"
+        ),
+        "fluctuation_order": _p(
+            1,
+            "-",
+            "R",
+            "order of xi(t)'s Gauss-Markov process: 1 Ornstein-Uhlenbeck (autocorrelation "
+            "exp(-|t|/T); its spectrum falls only as f^-2 and reaches the body modes), 2 "
+            "second order ((1 + |t|/T) exp(-|t|/T); f^-4: a drum-level variation with next to "
+            "no content at the body modes, which the picks' own forces then carry alone)",
+            1.0,
+            2.0,
+            integer=True,
         ),
         "picks": _p(42.0, "-", "E", "picks per drum", 1.0, 1000.0, integer=True),
         "seam_height_m": _pos(

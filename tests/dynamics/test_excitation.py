@@ -265,3 +265,44 @@ def test_the_drum_loads_reach_the_body_as_documented():
         expected[:3] += f
         expected[3:] += np.cross(r, f) + np.array([0.0, 0.0, load[d, 3]])
     np.testing.assert_allclose(diff, expected, rtol=1e-6, atol=1e-6 * np.abs(expected).max())
+
+
+def _autocorrelation(x, lags):
+    x = x - x.mean()
+    return np.array([np.dot(x[: x.size - k], x[k:]) / np.dot(x, x) for k in lags])
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_the_drum_level_fluctuation_has_its_gauss_markov_variance_and_autocorrelation(order):
+    """ξ(t) against the continuous processes' closed forms (4000 correlation times, so the
+    sample statistics sit within ~3 % of them): unit variance, autocorrelation exp(−|τ|/T)
+    (order 1, Ornstein-Uhlenbeck) or (1 + |τ|/T) exp(−|τ|/T) (order 2); and the order-2
+    spectrum falls as f^-4 above the corner where the OU's falls as f^-2 (Welch, a decade up)."""
+    from shearer_doe.dynamics.excitation import gauss_markov
+
+    tau, dt = 1.0, 0.01
+    x = gauss_markov(400_000, dt, tau, order, np.random.default_rng(11))
+    assert x.var() == pytest.approx(1.0, rel=0.06)
+    lags_tau = np.array([0.5, 1.0, 2.0])
+    expected = np.exp(-lags_tau) * (1.0 + lags_tau if order == 2 else 1.0)
+    got = _autocorrelation(x, np.round(lags_tau * tau / dt).astype(int))
+    np.testing.assert_allclose(got, expected, atol=0.04)
+    f, pxx = welch(x, fs=1 / dt, nperseg=2**14)
+    lo, hi = np.argmin(abs(f - 2.0)), np.argmin(abs(f - 20.0))  # 12 and 120 corner frequencies
+    slope = math.log10(pxx[hi] / pxx[lo])  # decades of PSD over one decade of frequency
+    assert slope == pytest.approx(-2.0 * order, abs=0.25)
+
+
+def test_the_fluctuation_order_keeps_the_mean_load_and_extends_its_realisation():
+    """The second-order process changes the drum loads' spectrum, not their mean (within the
+    20-s record's sampling error of K_D = 0.3 correlated over 2 s: ~0.3 / √5) and still extends
+    the same realisation when the run is longer."""
+    p = {
+        sec: dict(v) for sec, v in with_overrides(FULL, {"excitation.fluctuation_order": 2}).items()
+    }
+    short, long = load_series(p, 20.0, streams(5)), load_series(p, 60.0, streams(5))
+    n = short.forces_n.shape[1] - 10
+    np.testing.assert_allclose(long.forces_n[:, :n], short.forces_n[:, :n], rtol=1e-12)
+    mean = drum_mean_forces(p)
+    got = long.forces_n.mean(axis=1)
+    np.testing.assert_allclose(got[:, 1], mean[:, 1], rtol=0.15)
