@@ -1,0 +1,117 @@
+"""The field case's operating point against hand statics of the documented drum loads (#25).
+
+Full scale, normal cutting, both drums, 4 m/min (the 2016 field test), on a straight level rail
+with the loads at their mean (no drum-level fluctuation, no per-pick scatter: the record's
+mean is then the documented mean of :func:`drum_mean_forces`). The hand statics are written
+out here from the parameters alone: the body a rigid block on the four boots, each boot's
+vertical path the boot-body connection in series with its rail contact (so the boots'
+deflections lie on one plane: heave, pitch and roll of the body), the boots' friction μ_c N
+at the rail against the motion, the haulage force F_h at the rack's pitch line (rail level)
+shared by the two wheels, each mesh lifting its wheel by (F_h / 2) tan α_p, the drums' lateral
+force taken by the guiding boots' flanks at rail level. Solved for the four top-face loads and
+F_h, iterating on F_h = μ_c Σ N − Σ F_x,drum.
+"""
+
+import math
+
+import numpy as np
+
+from shearer_doe.dynamics import load_parameters, with_overrides
+from shearer_doe.dynamics.excitation import drum_mean_forces
+from shearer_doe.dynamics.kernel import rhs
+from shearer_doe.dynamics.layout import D_TOP, N_DIAG, N_STATE
+from shearer_doe.dynamics.linear import operating_point
+from shearer_doe.dynamics.system import build_model
+
+FIELD = {  # the field case on a straight rail, its loads at their mean
+    "operation.haulage_speed_m_min": 4.0,
+    "excitation.fluctuation": 0.0,
+    "excitation.coal_strength_cov": 0.0,
+    "excitation.joint_angle_vertical_deg": 0.0,
+    "excitation.joint_angle_lateral_deg": 0.0,
+    "mesh.pitch_error_m": 0.0,
+}
+
+
+def _hand_statics(p) -> tuple[np.ndarray, float]:
+    """Top-face loads (front guide, rear guide, front flat, rear flat), N, and F_h, N."""
+    b, bt, me = p["body"], p["boot"], p["mesh"]
+    ex, cv = p["excitation"], p["conveyor"]
+    g = p["operation"]["gravity_m_s2"]
+    mu = p["friction"]["mu_coulomb"]  # sliding far above the Stribeck velocity
+    half, track = b["boot_spacing_m"] / 2, b["track_width_m"] / 2
+    x = np.array([half, -half, half, -half])
+    z = np.array([track, track, -track, -track])  # guides on the goaf side, flats at the wall
+    cg = b["cg_height_m"]
+    y_pivot = -cg + np.array([me["pitch_radius_m"]] * 2 + [bt["flat_pin_height_m"]] * 2)
+    w = g * np.array([bt["guide_mass_kg"] + me["wheel_mass_kg"]] * 2 + [bt["flat_mass_kg"]] * 2)
+    floor = -cg - cv["pan_height_m"]
+    r_d = ex["drum_radius_m"]
+    drums = np.array(
+        [
+            [b["drum_longitudinal_m"], floor + ex["seam_height_m"] - r_d, -b["drum_lateral_m"]],
+            [-b["drum_longitudinal_m"], floor + r_d, -b["drum_lateral_m"]],
+        ]
+    )
+    loads = drum_mean_forces(p)  # F_x, F_y, F_z, M_z of each drum
+    k_c, k_v = bt["connection_stiffness_n_per_m"], bt["contact_stiffness_vertical_n_per_m"]
+    tan_a = math.tan(math.radians(me["pressure_angle_deg"]))
+    f_h = 0.0
+    for _ in range(100):
+        lift = np.array([f_h / 2 * tan_a] * 2 + [0.0, 0.0])
+        a, rhs_ = np.zeros((7, 7)), np.zeros(7)
+        # unknowns: P_i (boot on body, up), heave, pitch slope, roll slope
+        for i in range(4):  # deflection P/k_c + N/k_v on the body's plane, N = P + w - lift
+            a[i, i], a[i, 4:] = 1 / k_c + 1 / k_v, [-1.0, -x[i], -z[i]]
+            rhs_[i] = -(w[i] - lift[i]) / k_v
+        a[4, :4] = 1.0  # vertical: the boots carry the body's weight less the drums' lift
+        rhs_[4] = b["mass_kg"] * g - loads[:, 1].sum()
+        a[5, :4] = -z  # roll about the c.g.: the boots, the drums, the flanks at rail level
+        rhs_[5] = -(
+            (drums[:, 1] * loads[:, 2] - drums[:, 2] * loads[:, 1]).sum() + cg * loads[:, 2].sum()
+        )
+        # pitch about the c.g.: the boots' vertical forces and, at their pivots, the wheels'
+        # share of F_h and the friction; the drums; the drive's reaction F_h r_p
+        h_const = np.array([f_h / 2] * 2 + [0.0, 0.0]) - mu * (w - lift)
+        a[6, :4] = x + y_pivot * mu
+        rhs_[6] = -(
+            -(y_pivot * h_const).sum()
+            + (drums[:, 0] * loads[:, 1] - drums[:, 1] * loads[:, 0]).sum()
+            + loads[:, 3].sum()
+            + f_h * me["pitch_radius_m"]
+        )
+        sol = np.linalg.solve(a, rhs_)
+        n = sol[:4] + w - lift
+        f_new = mu * n.sum() - loads[:, 0].sum()
+        if abs(f_new - f_h) < 1e-6:
+            break
+        f_h = f_new
+    return n, f_h
+
+
+def test_the_field_case_boot_loads_match_hand_statics_and_every_boot_carries_8_percent():
+    p = with_overrides(load_parameters({}), FIELD)
+    model = build_model(p, duration_s=3.0, seed=1)
+    y = operating_point(model, 1.5)
+    diag = np.zeros(N_DIAG)
+    rhs(1.5, y, model.kernel, np.empty(N_STATE), diag)
+    top = diag[D_TOP : D_TOP + 4]
+    expected, f_h = _hand_statics(p)
+    weight = (
+        p["body"]["mass_kg"]
+        + 2 * (p["boot"]["guide_mass_kg"] + p["boot"]["flat_mass_kg"] + p["mesh"]["wheel_mass_kg"])
+    ) * p["operation"]["gravity_m_s2"]
+    # within 1 % of the weight (5.6 kN; measured 2.4 kN; leaving the couples out moves the
+    # hand statics by 6.9 kN): they leave out the faces' own moments, the flanks' share of the
+    # vertical friction and the boots' pitch about their pivots
+    np.testing.assert_allclose(top, expected, atol=0.01 * weight)
+    assert expected.min() > 0.08 * weight  # none below 8 % of the weight (model.md §9)
+    assert top.min() > 0.08 * weight
+    # the drums move the boot loads by more than 10 % of the weight: the comparison tests the
+    # drum loads' path into the boots, not only the weight's share
+    quiet = with_overrides(
+        p, {"excitation.front_drum_load_scale": 0.0, "excitation.rear_drum_load_scale": 0.0}
+    )
+    bare, _ = _hand_statics(quiet)
+    assert np.abs(expected - bare).max() > 0.1 * weight
+    assert f_h > 0.0
