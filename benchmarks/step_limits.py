@@ -1,4 +1,4 @@
-"""What limits rk4's step, and whether selective mass scaling lifts it (issue #23, item 2).
+"""What limits rk4's step, and whether the fast-route candidates lift it (issue #23, item 2).
 
 For each run: the eigenvalues of the compiled right-hand side's Jacobian, at the static
 operating point and at states along an rk4 record (one every 50 ms), each turned into the
@@ -6,15 +6,20 @@ largest step at which rk4 stays stable for it (|R(hλ)| ≤ 1, R the rk4 polynom
 smallest such step and the coordinates that dominate its mode. A positive real eigenvalue (a
 physical instability, e.g. the friction's falling branch) bounds no step and is skipped.
 
+``--massless`` gives the limit of the quasi-static candidate at the operating point: the boots
+(and then also the wheels' x and y) massless, the reduced model's eigenvalues those of the
+singular-perturbation limit.
+
 ``--mass-scaling`` measures the candidate explicit codes use to lift the step: raise the
-inertia of the given boot coordinates (never their weight or the friction's bristle mass) until
-every mode they carry allows ``--target-us`` at the operating point, then run rk4 at the largest
-step dividing the internal sampling interval that the scaled spectrum allows, against rk4 at
-10 µs on the true model (same seed): the largest relative boot-RMS difference over the channels
-whose RMS is at least 2 % of the run's largest, and the wall time against the experiment's own
-step.
+inertia of the given boot coordinates (never their weight or the friction's bristle mass)
+until every mode they carry allows ``--target-us`` at the operating point, then run rk4 at the
+largest step dividing the internal sampling interval that the scaled spectrum allows, against
+rk4 at 10 µs on the true model (same seed): the largest relative boot-RMS difference over the
+channels whose RMS is at least 2 % of the run's largest, and the wall time against the
+experiment's own step.
 
     python -m benchmarks.step_limits [--experiment thesis-l16] [--runs 1 6 11 16] [--seconds 3]
+    python -m benchmarks.step_limits --massless --seconds 0.5
     python -m benchmarks.step_limits --mass-scaling y pitch --target-us 125
 """
 
@@ -112,6 +117,33 @@ def _limits_along(model, y0, dt_s: float, seconds: float, names) -> tuple[np.nda
     return np.array(limits), modes
 
 
+def massless_limit(model, y0, coords: list[int], names) -> tuple[float, str]:
+    """rk4's step limit of the model with ``coords`` massless (quasi-static), at ``y0``.
+
+    The singular-perturbation limit of the quasi-static candidate: the generalised eigenvalues
+    of (J_f, B), J_f the Jacobian with its acceleration rows times the masses (forces) and B the
+    identity with the masses on the velocity rows, zero for ``coords``; the finite ones are the
+    reduced model's. Returns the smallest limit and the state that dominates its mode.
+    """
+    from scipy.linalg import eig
+
+    jac = jacobians(model.kernel, y0, 1.0)[0]
+    mass = np.asarray(model.kernel.masses, dtype=float)
+    a = jac.copy()
+    a[V0 : 2 * N_Q] *= mass[:, None]
+    b = np.eye(N_STATE)
+    m = mass.copy()
+    m[coords] = 0.0
+    b[V0 : 2 * N_Q, V0 : 2 * N_Q] = np.diag(m)
+    w, v = eig(a, b)
+    limits = np.array([rk4_step_limit_s(complex(x)) if np.isfinite(x) else np.inf for x in w])
+    k = int(np.argmin(limits))
+    kind = "real" if abs(w[k].imag) < 1e-9 * abs(w[k]) else f"{abs(w[k]) / 2 / math.pi:.0f} Hz"
+    return float(
+        limits[k]
+    ), f"{names[int(np.argmax(np.abs(v[:, k])))]} ({kind}, {w[k].real:.3g} 1/s)"
+
+
 def scaled_inertias(model, y0, coords: list[int], target_s: float) -> np.ndarray:
     """Factors on the generalised masses (1 outside ``coords``) that let rk4 take ``target_s``.
 
@@ -165,7 +197,7 @@ def _coords(axes: list[str]) -> list[int]:
     return out
 
 
-def run(experiment: str, runs, seconds: float, scale_axes, target_us: float):
+def run(experiment: str, runs, seconds: float, scale_axes, target_us: float, massless=False):
     """Yield the printed lines."""
     plan = make_plan(load_experiment(ROOT / "experiments" / experiment / "experiment.toml"))
     names = coordinate_names()
@@ -182,6 +214,15 @@ def run(experiment: str, runs, seconds: float, scale_axes, target_us: float):
             f"{seconds:g} s: min {hs.min() * 1e6:.0f} µs, median {np.median(hs) * 1e6:.0f} µs; "
             f"most often {'; '.join(f'{m} x{c}' for m, c in common)}"
         )
+        if massless:
+            boots = [boot_q(i) + k for i in range(len(BOOTS)) for k in range(4)]
+            h_b, mode_b = massless_limit(model, y0, boots, names)
+            wheels = boots + [wheel_q(j) + k for j in range(2) for k in range(2)]
+            h_w, mode_w = massless_limit(model, y0, wheels, names)
+            yield (
+                f"  quasi-static boots: rk4 limit {h_b * 1e6:.0f} µs ({mode_b}); with the wheels' "
+                f"x, y too: {h_w * 1e6:.0f} µs ({mode_w})"
+            )
         if not scale_axes:
             continue
         f = scaled_inertias(model, y0, _coords(scale_axes), target_us * 1e-6)
@@ -217,8 +258,12 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=3.0)
     ap.add_argument("--mass-scaling", nargs="*", choices=list(_AXES), default=[])
     ap.add_argument("--target-us", type=float, default=125.0)
+    ap.add_argument("--massless", action="store_true", help="the quasi-static boots' limit")
     args = ap.parse_args()
-    for line in run(args.experiment, args.runs, args.seconds, args.mass_scaling, args.target_us):
+    lines = run(
+        args.experiment, args.runs, args.seconds, args.mass_scaling, args.target_us, args.massless
+    )
+    for line in lines:
         print(line, flush=True)
 
 
