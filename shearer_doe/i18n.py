@@ -660,6 +660,7 @@ _LOOP = {
         "共 {n} 个试验指标；各因素贡献率（SS/SS_T，%）：",
     ),
     "title_analysis_page": ("Factor analysis: {source}", "因素分析：{source}"),
+    "title_simulated": ("Simulated {name}", "仿真：{name}"),
     "method_k-sums": ("k-sums", "K 值公式"),
     "method_ols-type2": ("ols-type2", "最小二乘（第 II 类）"),
     "prediction_line": (

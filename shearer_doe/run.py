@@ -21,6 +21,7 @@ from shearer_doe.analysis.design_table import design_from_plan
 from shearer_doe.analysis.summary import AnalysisSet, AnalysisSettings, analyze_response
 from shearer_doe.design.plan import Plan
 from shearer_doe.errors import ConfigError, FileSystemError, ShearerDoeError
+from shearer_doe.i18n import tr
 from shearer_doe.io.experiment_meta import write_experiment_meta
 from shearer_doe.io.publish import publish_together
 from shearer_doe.io.tables import write_plan, write_tables
@@ -154,6 +155,7 @@ def run_experiment(
     force: bool = False,
     progress: bool = True,
     report_lang: str | None = "en",
+    lang: str = "en",
 ) -> ExperimentRun:
     """Plan, simulate, measure and analyse: what ``shearer-doe run`` does.
 
@@ -165,7 +167,8 @@ def run_experiment(
     are left to analyse, the analysis is skipped and ``analysis_error`` says why.
     ``experiment.json`` is written beside the plan and, last, the experiment report ``report/``
     in ``report_lang`` (PNG figures; None: no report, see
-    :func:`shearer_doe.report.build_report`).
+    :func:`shearer_doe.report.build_report`); the analysis pages ``analysis/`` are in ``lang``
+    (``"en"`` or ``"zh"``).
 
     Returns
     -------
@@ -200,7 +203,7 @@ def run_experiment(
         if any(n.startswith("linear route: ") for n in notes)
     }
     try:
-        analyses, report_path = _analyse_simulated(plan, res, sim, out)
+        analyses, report_path = _analyse_simulated(plan, res, sim, out, lang)
     except ShearerDoeError as exc:
         if res.bad_runs.empty or isinstance(exc, FileSystemError):
             raise
@@ -225,7 +228,7 @@ def _with_simulation_failures(res: IngestResult, failed: dict[int, str]) -> Inge
 
 
 def _analyse_simulated(
-    plan: Plan, res: IngestResult, sim: SimulationBatch, out: Path
+    plan: Plan, res: IngestResult, sim: SimulationBatch, out: Path, lang: str = "en"
 ) -> tuple[AnalysisSet, Path]:
     """The analysis part of :func:`run_experiment`: the analyses and the report's index."""
     from shearer_doe.report.analysis_pages import write_analysis_report  # matplotlib
@@ -255,5 +258,6 @@ def _analyse_simulated(
         str(sim.recordings),
         settings,
     )
-    files = write_analysis_report(analyses, out / "analysis", title=f"Simulated {plan.spec.name}")
+    title = tr("title_simulated", lang, name=plan.spec.name)
+    files = write_analysis_report(analyses, out / "analysis", title=title, lang=lang)
     return analyses, files["index.html"]

@@ -193,3 +193,18 @@ def test_a_failed_run_exits_1_and_keeps_the_others(tmp_path, capsys):
     assert "tipping" in captured.out + captured.err  # the reason, not a divergence
     assert (out / "recordings" / "run01.h5").is_file()
     assert not (out / "recordings" / "run02.h5").exists()
+
+
+def test_run_writes_its_analysis_pages_in_the_language_asked(tmp_path):
+    """`run --lang zh` (what `make demo` runs): the analysis pages of the simulated experiment
+    are Chinese — headings, table headers, title — as `analyze --lang zh` writes them, not
+    English with a Chinese report beside them."""
+    exp = _experiment(tmp_path, SWEEP.replace("replicates = 3", "replicates = 2"))
+    out = tmp_path / "zh"
+    assert main(["run", str(exp), "-o", str(out), "--lang", "zh", "--no-report", "-q"]) == 0
+    page = (out / "analysis" / "index.html").read_text(encoding="utf-8")
+    assert 'lang="zh' in page and "仿真：sweep" in page
+    assert "极差" in page and "Range R" not in page
+    assert main(["run", str(exp), "-o", str(tmp_path / "en"), "--no-report", "-q"]) == 0
+    english = (tmp_path / "en" / "analysis" / "index.html").read_text(encoding="utf-8")
+    assert "Simulated sweep" in english and "极差" not in english

@@ -23,7 +23,7 @@ DESCRIPTION = (
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Register the arguments."""
     add_run_options(p)
-    add_lang(p, "of the experiment report")
+    add_lang(p, "of the analysis pages and the experiment report")
     p.add_argument("--no-report", action="store_true", help="skip the experiment report (report/)")
 
 
@@ -37,6 +37,7 @@ def run(args: argparse.Namespace) -> int:
         duration_s=args.duration_s,
         **backend(args),
         report_lang=None if args.no_report else args.lang,
+        lang=args.lang,
     )
     print(result.summary())
     return report_failures(result.failed, Path(args.output) / "bad_runs.csv")
