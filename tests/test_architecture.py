@@ -38,7 +38,8 @@ ALLOWED = {
     # the analysis pages, the experiment report's inputs and its rendering
     "report": LAYER0
     | {"i18n", "design", "signals", "analysis", "io", "plotting", "pipeline", "report"},
-    "run": LAYER0 | {"design", "signals", "analysis", "io", "pipeline", "report"},  # all in one
+    # all in one; the zh/en title of the simulated experiment's analysis pages
+    "run": LAYER0 | {"i18n", "design", "signals", "analysis", "io", "pipeline", "report"},
     # the local web page (shearer-doe ui): the library's functions laid out by Streamlit
     "ui": LAYER0
     | {"i18n", "design", "signals", "analysis", "io", "plotting", "pipeline", "report", "ui"},
