@@ -4,11 +4,12 @@ ROS34PW2 (Rang & Angermann 2005: four stages, order 3 for any Jacobian, L-stable
 one), with the Jacobian restricted to each boot's own block — a guiding boot with its drive
 wheel and its bristles (18 states), a flat boot with its bristles (10) — by forward differences
 of the compiled right-hand side, the same local state perturbed in every block at once (18
-right-hand sides per Jacobian), refreshed every ``--refresh`` steps; the body's states are
-stepped explicitly (the rest of the Jacobian has eigenvalues of at most ~470 1/s at the
-full-scale operating point). The accelerations are recorded as rk4's are (Δv/Δt over each
-internal sample). Printed, per run and step: the step taken (a run that diverges restarts at
-half the step, as rk4's do), the largest relative boot-RMS difference against rk4 at 10 µs
+right-hand sides per Jacobian; the two wheels' angles, which the drive torque couples, in
+different groups), refreshed every ``--refresh`` steps (``--refresh 1``: at every step); the
+body's states are stepped explicitly (the rest of the Jacobian has eigenvalues of at most ~470
+1/s at the full-scale operating point). The accelerations are recorded as rk4's are (Δv/Δt over
+each internal sample). Printed, per run and step: the step taken (a run that diverges restarts
+at half the step, as rk4's do), the largest relative boot-RMS difference against rk4 at 10 µs
 (same seed, channels with at least 2 % of the run's largest RMS) and the wall time against rk4
 at the experiment's own step.
 
@@ -74,8 +75,10 @@ def boot_blocks() -> tuple[np.ndarray, np.ndarray]:
     out, size = -np.ones((4, 18), dtype=np.int64), np.zeros(4, dtype=np.int64)
     for i in range(4):
         q = [boot_q(i) + k for k in range(4)]
-        if i < 2:
+        if i == 0:
             q += [wheel_q(i) + k for k in range(3)]
+        elif i == 1:  # the rear wheel first: its θ is not perturbed with the front wheel's
+            q = [wheel_q(i) + k for k in range(3)] + q  # (the drive torque sees their mean)
         idx = q + [V0 + k for k in q] + [Z_TOP + 2 * i, Z_TOP + 2 * i + 1]
         if i < 2:
             idx += [Z_FLANK + 2 * i, Z_FLANK + 2 * i + 1]

@@ -63,8 +63,15 @@ def coordinate_names() -> list[str]:
 
 
 def rk4_step_limit_s(lam: complex) -> float:
-    """The largest h with |R(h λ)| ≤ 1 for rk4 (inf for λ that bounds no step)."""
+    """The largest h with |R(h λ)| ≤ 1 for rk4 (inf for λ that bounds no step).
+
+    A λ on the imaginary axis, or just right of it by the finite differences' noise (|Re λ| <
+    1e-6 |λ|), is an undamped oscillation: bounded at 2√2 / |λ|. A λ further right is a
+    physical instability, which bounds no step.
+    """
     if lam.real >= 0.0:
+        if lam.real < 1e-6 * abs(lam) and abs(lam.imag) > 0.0:
+            return 2.0 * math.sqrt(2.0) / abs(lam)
         return math.inf
 
     def stable(h: float) -> bool:

@@ -220,22 +220,47 @@ def _ou(n: int, dt: float, tau: float, rng: np.random.Generator) -> NDArray:
     return signal.lfilter([1.0], [1.0, -a], eps)
 
 
-def gauss_markov(n: int, dt: float, tau: float, order: int, rng: np.random.Generator) -> NDArray:
-    """Unit-variance Gauss-Markov process of ``order`` 1 or 2 on the grid ``k dt`` (causal).
+def gauss_markov(
+    n: int, dt_s: float, tau_s: float, order: int, rng: np.random.Generator
+) -> NDArray:
+    """Unit-variance Gauss-Markov process of ``order`` 1 or 2 on the grid ``k dt_s`` (causal).
 
-    Order 1 is the Ornstein-Uhlenbeck process, autocorrelation exp(−|τ|/T) (spectrum ∝ 1 /
-    (1 + ω²T²)). Order 2 passes it through the same first-order lag once more: the AR(2)
-    process with a double pole at a = exp(−dt/T), autocorrelation a^k (1 + k (1 − a²)/(1 + a²)),
-    i.e. (1 + |τ|/T) exp(−|τ|/T) (spectrum ∝ 1 / (1 + ω²T²)²), scaled by its variance
-    (1 + a²)/(1 + a)² to unit variance. Both draw the same normals, in time order, so a longer
-    run extends the same realisation.
+    Order 1 is the Ornstein-Uhlenbeck process, autocorrelation exp(−|τ|/T) (spectrum ∝
+    1 / (1 + ω²T²)). Order 2 passes it through the same first-order lag once more,
+    y_k = a y_{k−1} + (1 − a) x_k with a = exp(−dt/T): the AR(2) process with a double pole at a,
+    variance (1 + a²)/(1 + a)², autocorrelation a^k (1 + k (1 − a²)/(1 + a²)) — in continuous
+    time (1 + |τ|/T) exp(−|τ|/T), spectrum ∝ 1 / (1 + ω²T²)², integral time scale 2T (twice the
+    OU's at the same T). Both start stationary: order 2 draws its lag's first value from the
+    stationary joint law of (x₀, y₀) (cov 1/(1 + a)) before the OU's normals, so a longer run
+    extends the same realisation.
+
+    Parameters
+    ----------
+    n : int
+        Number of samples.
+    dt_s : float
+        Sampling interval, s.
+    tau_s : float
+        The correlation time T, s.
+    order : {1, 2}
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    ndarray
+        (n,), unit variance.
     """
-    x = _ou(n, dt, tau, rng)
+    if order not in (1, 2):
+        raise ValueError(f"order must be 1 or 2; got {order!r}")
+    a = math.exp(-dt_s / tau_s)
+    w = rng.standard_normal() if order == 2 else 0.0  # drawn first: the OU's draws follow
+    x = _ou(n, dt_s, tau_s, rng)
     if order == 1:
         return x
-    a = math.exp(-dt / tau)
-    y = signal.lfilter([1.0 - a], [1.0, -a], x)
-    return y * (1.0 + a) / math.sqrt(1.0 + a * a)
+    var, cov = (1.0 + a * a) / (1.0 + a) ** 2, 1.0 / (1.0 + a)  # of (x, y) when stationary
+    y0 = cov * x[0] + math.sqrt(max(var - cov * cov, 0.0)) * w
+    y = signal.lfilter([1.0 - a], [1.0, -a], x, zi=[y0 - (1.0 - a) * x[0]])[0]
+    return y / math.sqrt(var)
 
 
 def streams(seed: int) -> dict[str, np.random.Generator]:

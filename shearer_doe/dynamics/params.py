@@ -350,8 +350,9 @@ SCHEMA: dict[str, dict[str, Param]] = {
             "R",
             "order of xi(t)'s Gauss-Markov process: 1 Ornstein-Uhlenbeck (autocorrelation "
             "exp(-|t|/T); its spectrum falls only as f^-2 and reaches the body modes), 2 "
-            "second order ((1 + |t|/T) exp(-|t|/T); f^-4: a drum-level variation with next to "
-            "no content at the body modes, which the picks' own forces then carry alone)",
+            "second order ((1 + |t|/T) exp(-|t|/T), integral time scale 2T at the same T; "
+            "f^-4: a drum-level variation with next to no content at the body modes, which the "
+            "picks' own forces then carry alone [R])",
             1.0,
             2.0,
             integer=True,

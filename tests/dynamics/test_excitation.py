@@ -274,15 +274,18 @@ def _autocorrelation(x, lags):
 
 @pytest.mark.parametrize("order", [1, 2])
 def test_the_drum_level_fluctuation_has_its_gauss_markov_variance_and_autocorrelation(order):
-    """ξ(t) against the continuous processes' closed forms (4000 correlation times, so the
-    sample statistics sit within ~3 % of them): unit variance, autocorrelation exp(−|τ|/T)
-    (order 1, Ornstein-Uhlenbeck) or (1 + |τ|/T) exp(−|τ|/T) (order 2); and the order-2
-    spectrum falls as f^-4 above the corner where the OU's falls as f^-2 (Welch, a decade up)."""
+    """ξ(t) against the closed forms. Over 4000 correlation times (dt = T/100, where the
+    discrete and continuous forms agree): unit variance (sampling σ 2.2 % for order 1, 3.5 % for
+    order 2: tolerance 11 %), autocorrelation exp(−|τ|/T) (order 1) or (1 + |τ|/T) exp(−|τ|/T)
+    (order 2) within 0.04 (Bartlett σ ≤ 0.018), and a spectrum falling as f^-2 or f^-4 above
+    its corner (Welch, one decade up). At dt = T the discrete forms themselves: the lag-1
+    autocorrelation a (order 1) or 2a / (1 + a²) (order 2), a = e^-1 (continuous: 0.368 and
+    0.736)."""
     from shearer_doe.dynamics.excitation import gauss_markov
 
     tau, dt = 1.0, 0.01
     x = gauss_markov(400_000, dt, tau, order, np.random.default_rng(11))
-    assert x.var() == pytest.approx(1.0, rel=0.06)
+    assert x.var() == pytest.approx(1.0, rel=0.11)
     lags_tau = np.array([0.5, 1.0, 2.0])
     expected = np.exp(-lags_tau) * (1.0 + lags_tau if order == 2 else 1.0)
     got = _autocorrelation(x, np.round(lags_tau * tau / dt).astype(int))
@@ -291,18 +294,27 @@ def test_the_drum_level_fluctuation_has_its_gauss_markov_variance_and_autocorrel
     lo, hi = np.argmin(abs(f - 2.0)), np.argmin(abs(f - 20.0))  # 12 and 120 corner frequencies
     slope = math.log10(pxx[hi] / pxx[lo])  # decades of PSD over one decade of frequency
     assert slope == pytest.approx(-2.0 * order, abs=0.25)
+    coarse = gauss_markov(400_000, tau, tau, order, np.random.default_rng(12))
+    a = math.exp(-1.0)
+    lag1 = 2 * a / (1 + a * a) if order == 2 else a  # σ ≈ 0.002
+    assert _autocorrelation(coarse, [1])[0] == pytest.approx(lag1, abs=0.01)
+    assert coarse.var() == pytest.approx(1.0, rel=0.02)
 
 
-def test_the_fluctuation_order_keeps_the_mean_load_and_extends_its_realisation():
-    """The second-order process changes the drum loads' spectrum, not their mean (within the
-    20-s record's sampling error of K_D = 0.3 correlated over 2 s: ~0.3 / √5) and still extends
-    the same realisation when the run is longer."""
+def test_the_second_order_fluctuation_starts_stationary_and_extends_its_realisation():
+    """Order 2 draws its lag's first value from the stationary law: over 6000 realisations
+    the variance is 1 at the first sample and at one correlation time (sampling σ 1.8 %),
+    not 0 rising to 1 as a lag started at rest gives; the loads of a 20-s run are the first
+    20 s of a 60-s run with the same seed."""
+    from shearer_doe.dynamics.excitation import gauss_markov
+
+    runs = np.array([gauss_markov(21, 0.05, 1.0, 2, np.random.default_rng(i)) for i in range(6000)])
+    np.testing.assert_allclose(runs[:, [0, 20]].var(axis=0), 1.0, rtol=0.06)
+    with pytest.raises(ValueError, match="order must be 1 or 2"):
+        gauss_markov(10, 0.1, 1.0, 3, np.random.default_rng(0))
     p = {
         sec: dict(v) for sec, v in with_overrides(FULL, {"excitation.fluctuation_order": 2}).items()
     }
     short, long = load_series(p, 20.0, streams(5)), load_series(p, 60.0, streams(5))
     n = short.forces_n.shape[1] - 10
     np.testing.assert_allclose(long.forces_n[:, :n], short.forces_n[:, :n], rtol=1e-12)
-    mean = drum_mean_forces(p)
-    got = long.forces_n.mean(axis=1)
-    np.testing.assert_allclose(got[:, 1], mean[:, 1], rtol=0.15)

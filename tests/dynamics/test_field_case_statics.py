@@ -8,8 +8,10 @@ vertical path the boot-body connection in series with its rail contact (so the b
 deflections lie on one plane: heave, pitch and roll of the body), the boots' friction μ_c N
 at the rail against the motion, the haulage force F_h at the rack's pitch line (rail level)
 shared by the two wheels, each mesh lifting its wheel by (F_h / 2) tan α_p, the drums' lateral
-force taken by the guiding boots' flanks at rail level. Solved for the four top-face loads and
-F_h, iterating on F_h = μ_c Σ N − Σ F_x,drum.
+force taken by the guiding boots' goaf flanks at rail level (their normal forces sum to the
+drums' lateral force: steady sliding along x leaves no lateral friction), whose friction μ_c
+adds to the resistance. Solved for the four top-face loads and F_h, iterating on
+F_h = μ_c (Σ N + Σ N_flank) − Σ F_x,drum.
 """
 
 import math
@@ -56,6 +58,7 @@ def _hand_statics(p) -> tuple[np.ndarray, float]:
     loads = drum_mean_forces(p)  # F_x, F_y, F_z, M_z of each drum
     k_c, k_v = bt["connection_stiffness_n_per_m"], bt["contact_stiffness_vertical_n_per_m"]
     tan_a = math.tan(math.radians(me["pressure_angle_deg"]))
+    flank = max(loads[:, 2].sum(), 0.0)  # the goaf flanks hold the drums' push out of the wall
     f_h = 0.0
     for _ in range(100):
         lift = np.array([f_h / 2 * tan_a] * 2 + [0.0, 0.0])
@@ -72,7 +75,7 @@ def _hand_statics(p) -> tuple[np.ndarray, float]:
         )
         # pitch about the c.g.: the boots' vertical forces and, at their pivots, the wheels'
         # share of F_h and the friction; the drums; the drive's reaction F_h r_p
-        h_const = np.array([f_h / 2] * 2 + [0.0, 0.0]) - mu * (w - lift)
+        h_const = np.array([f_h / 2 - mu * flank / 2] * 2 + [0.0, 0.0]) - mu * (w - lift)
         a[6, :4] = x + y_pivot * mu
         rhs_[6] = -(
             -(y_pivot * h_const).sum()
@@ -82,29 +85,36 @@ def _hand_statics(p) -> tuple[np.ndarray, float]:
         )
         sol = np.linalg.solve(a, rhs_)
         n = sol[:4] + w - lift
-        f_new = mu * n.sum() - loads[:, 0].sum()
+        f_new = mu * (n.sum() + flank) - loads[:, 0].sum()
         if abs(f_new - f_h) < 1e-6:
             break
         f_h = f_new
     return n, f_h
 
 
-def test_the_field_case_boot_loads_match_hand_statics_and_every_boot_carries_8_percent():
-    p = with_overrides(load_parameters({}), FIELD)
+def _model_top_loads(p) -> np.ndarray:
     model = build_model(p, duration_s=3.0, seed=1)
     y = operating_point(model, 1.5)
     diag = np.zeros(N_DIAG)
     rhs(1.5, y, model.kernel, np.empty(N_STATE), diag)
-    top = diag[D_TOP : D_TOP + 4]
+    return diag[D_TOP : D_TOP + 4].copy()
+
+
+def _weight_n(p) -> float:
+    b, m = p["boot"], p["mesh"]
+    mass = p["body"]["mass_kg"] + 2 * (b["guide_mass_kg"] + b["flat_mass_kg"] + m["wheel_mass_kg"])
+    return mass * p["operation"]["gravity_m_s2"]
+
+
+def test_the_field_case_boot_loads_match_hand_statics_and_every_boot_carries_8_percent():
+    p = with_overrides(load_parameters({}), FIELD)
+    top = _model_top_loads(p)
     expected, f_h = _hand_statics(p)
-    weight = (
-        p["body"]["mass_kg"]
-        + 2 * (p["boot"]["guide_mass_kg"] + p["boot"]["flat_mass_kg"] + p["mesh"]["wheel_mass_kg"])
-    ) * p["operation"]["gravity_m_s2"]
-    # within 1 % of the weight (5.6 kN; measured 2.4 kN; leaving the couples out moves the
-    # hand statics by 6.9 kN): they leave out the faces' own moments, the flanks' share of the
-    # vertical friction and the boots' pitch about their pivots
-    np.testing.assert_allclose(top, expected, atol=0.01 * weight)
+    weight = _weight_n(p)
+    # within 0.2 % of the weight (1.1 kN; measured 0.5 kN; leaving the couples out moves the
+    # hand statics by 6.8 kN, the drive's reaction by 4.5 kN, the leading drum at the c.g.'s
+    # height by 5 kN): they leave out the faces' own moments and the flanks' height
+    np.testing.assert_allclose(top, expected, atol=0.002 * weight)
     assert expected.min() > 0.08 * weight  # none below 8 % of the weight (model.md §9)
     assert top.min() > 0.08 * weight
     # the drums move the boot loads by more than 10 % of the weight: the comparison tests the
@@ -115,3 +125,17 @@ def test_the_field_case_boot_loads_match_hand_statics_and_every_boot_carries_8_p
     bare, _ = _hand_statics(quiet)
     assert np.abs(expected - bare).max() > 0.1 * weight
     assert f_h > 0.0
+
+
+def test_with_the_usual_senses_the_front_flat_boot_lifts_off_as_hand_statics_say():
+    """The rule's rotation senses (leading drum down, trailing up; model.md §9) push the front
+    of the machine up at the wall: the hand statics' front flat boot needs a pull of about 7 %
+    of the weight, which a contact cannot give — the model's front flat boot is off its plate
+    (zero load) at the operating point. This is why the shipped file keeps the other senses
+    (an open load question, README)."""
+    senses = {"excitation.front_drum_rotation": "down", "excitation.rear_drum_rotation": "up"}
+    p = with_overrides(load_parameters({}), {**FIELD, **senses})
+    expected, _ = _hand_statics(p)
+    weight = _weight_n(p)
+    assert expected[2] < -0.05 * weight
+    assert _model_top_loads(p)[2] < 0.001 * weight
