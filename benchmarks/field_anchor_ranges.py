@@ -33,6 +33,7 @@ import numpy as np
 
 from benchmarks.claims import FIELD_BODY_RMS_M_S2, field_case_settings, t_half_width
 from shearer_doe.dynamics import simulate, with_overrides
+from shearer_doe.dynamics.layout import V0
 from shearer_doe.dynamics.system import body_bounce
 from shearer_doe.io.model_files import read_parameters
 
@@ -70,6 +71,40 @@ def _one(args: tuple[dict, int, float]) -> tuple[float, float]:
     return float(c["body_y"].std()), float(np.min(c["normal_rear_flat"]))
 
 
+def body_modes(params) -> dict[str, tuple[float, float]]:
+    """Bounce and pitch of the body at the field case's operating point: (Hz, damping ratio).
+
+    The eigenvalues of the compiled right-hand side's Jacobian at the steady operating point
+    (straight rail, the loads at their mean); a mode is the body's bounce or pitch when that
+    coordinate's velocity dominates its eigenvector among the body's.
+    """
+    from shearer_doe.dynamics.jacobian import jacobians
+    from shearer_doe.dynamics.linear import operating_point
+    from shearer_doe.dynamics.system import build_model
+
+    quiet = {
+        "excitation.fluctuation": 0.0,
+        "excitation.coal_strength_cov": 0.0,
+        "excitation.joint_angle_vertical_deg": 0.0,
+        "excitation.joint_angle_lateral_deg": 0.0,
+        "mesh.pitch_error_m": 0.0,
+    }
+    model = build_model(with_overrides(params, quiet), duration_s=3.0, seed=1)
+    y = operating_point(model, 1.5)
+    w, v = np.linalg.eig(jacobians(model.kernel, y, 1.5)[0])
+    body_v = V0 + np.arange(6)  # the body's velocities
+    out: dict[str, tuple[float, float]] = {}
+    for k in np.argsort(np.abs(w)):
+        lam = w[k]
+        f_hz = abs(lam) / (2 * math.pi)
+        if lam.imag <= 0 or not 5.0 < f_hz < 80.0:
+            continue
+        name = {1: "bounce", 5: "pitch"}.get(int(np.argmax(np.abs(v[body_v, k]))))
+        if name and name not in out:
+            out[name] = (f_hz, -lam.real / abs(lam))
+    return out
+
+
 def run(seconds: float = 30.0, workers: int = 2, seeds=(1, 2, 3)) -> list[str]:
     """Return the printed lines: one per variant."""
     base = read_parameters(ROOT / "model" / "mg500-1130.toml")
@@ -81,6 +116,11 @@ def run(seconds: float = 30.0, workers: int = 2, seeds=(1, 2, 3)) -> list[str]:
         f"field case, {len(seeds)} seeds x {seconds:g} s each, rk4 62.5 us; field "
         f"{FIELD_MM_S2:.2f} mm/s² (their 7-DOF model 153.06); {time.perf_counter() - t0:.0f} s wall"
     ]
+    modes = body_modes(base)
+    lines.append(
+        "body modes at the field case's operating point (defaults): "
+        + ", ".join(f"{n} {f:.1f} Hz (ζ {z:.3f})" for n, (f, z) in sorted(modes.items()))
+    )
     for k, (name, overrides) in enumerate(VARIANTS.items()):
         rms = 1000 * np.array([r[0] for r in results[k * len(seeds) : (k + 1) * len(seeds)]])
         low = min(r[1] for r in results[k * len(seeds) : (k + 1) * len(seeds)])
