@@ -89,8 +89,9 @@ def drum_torques_n_m(p: dict) -> tuple[float, float]:
     grows with h, close to linearly [L]; model.md §9) up to ``torque_limit_ratio`` of the rating
     (operators keep the motor near its rating by choosing v_h [L]). The trailing drum's picks
     cut the same chips with the same force per unit chip over its own arc: its torque is the
-    leading drum's times ∫cos φ over its arc / ∫cos φ over the half-turn, (1 + sin φ_top) / 2
-    (one half for a seam of three drum radii). Each times its load scale.
+    leading drum's times ∫cos^a φ over its arc / ∫cos^a φ over the half-turn (a pick's force
+    ∝ (h cos φ)^a; for a = 1, (1 + sin φ_top) / 2: one half for a seam of three drum radii).
+    Each times its load scale.
     """
     e, o = p["excitation"], p["operation"]
     omega_d = e["drum_speed_rpm"] * 2 * math.pi / 60
@@ -100,7 +101,8 @@ def drum_torques_n_m(p: dict) -> tuple[float, float]:
     ]
     lead = rated * min(chip, e["torque_limit_ratio"])
     (lo_f, hi_f), (lo_r, hi_r) = drum_arcs_rad(p)
-    share = _arc_means(lo_r, hi_r)[0] / _arc_means(lo_f, hi_f)[0]
+    a = e["torque_chip_exponent"]
+    share = _arc_means(lo_r, hi_r, a)[0] / _arc_means(lo_f, hi_f, a)[0]
     return lead * e["front_drum_load_scale"], lead * share * e["rear_drum_load_scale"]
 
 
@@ -118,12 +120,28 @@ def drum_arcs_rad(p: dict) -> tuple[tuple[float, float], tuple[float, float]]:
     return (-0.5 * math.pi, 0.5 * math.pi), (-0.5 * math.pi, top)
 
 
-def _arc_means(lo: float, hi: float) -> tuple[float, float, float]:
-    """∫ cos φ, ∫ cos² φ, ∫ sin φ cos φ dφ over [lo, hi]: the chip profile's moments."""
+def _arc_means(lo: float, hi: float, a: float = 1.0) -> tuple[float, float, float]:
+    """∫ cos^a φ, ∫ cos^(a+1) φ, ∫ sin φ cos^a φ dφ over [lo, hi]: the chip profile's moments.
+
+    A pick's force grows with its chip as h^a (``torque_chip_exponent``), so along the arc as
+    cos^a φ; closed forms for a = 1, the first two by quadrature otherwise (cos φ ≥ 0 on the
+    arcs, which lie within ±90° of the direction of travel).
+    """
+    if a == 1.0:
+        return (
+            math.sin(hi) - math.sin(lo),
+            0.5 * (hi - lo) + 0.25 * (math.sin(2 * hi) - math.sin(2 * lo)),
+            0.5 * (math.sin(hi) ** 2 - math.sin(lo) ** 2),
+        )
+    from scipy.integrate import quad
+
+    def power(phi: float, n: float) -> float:
+        return max(math.cos(phi), 0.0) ** n
+
     return (
-        math.sin(hi) - math.sin(lo),
-        0.5 * (hi - lo) + 0.25 * (math.sin(2 * hi) - math.sin(2 * lo)),
-        0.5 * (math.sin(hi) ** 2 - math.sin(lo) ** 2),
+        quad(power, lo, hi, args=(a,), epsabs=0.0, epsrel=1e-12)[0],
+        quad(power, lo, hi, args=(a + 1.0,), epsabs=0.0, epsrel=1e-12)[0],
+        (power(lo, a + 1.0) - power(hi, a + 1.0)) / (a + 1.0),
     )
 
 
@@ -172,7 +190,7 @@ def drum_mean_forces(p: dict) -> NDArray:
     for d, (torque, (lo, hi), sense) in enumerate(
         zip(drum_torques_n_m(p), drum_arcs_rad(p), _senses(p), strict=True)
     ):
-        s_c, s_cc, s_cs = _arc_means(lo, hi)
+        s_c, s_cc, s_cs = _arc_means(lo, hi, e["torque_chip_exponent"])
         if s_c <= 0.0:
             continue
         unit = torque / (r * s_c)
@@ -183,14 +201,14 @@ def drum_mean_forces(p: dict) -> NDArray:
 
 
 @njit(cache=True, nogil=True)
-def _pick_sum(n, dt, omega, sense, n_picks, lo, hi, phase0, strengths):
+def _pick_sum(n, dt, omega, sense, n_picks, lo, hi, phase0, strengths, exponent):
     """Sums over the engaged picks at t = k dt, k < n: Σ c, Σ c cos φ, Σ c sin φ (3, n).
 
     A pick at angle φ (from the direction of travel; it turns at ``omega`` up for
-    ``sense = +1``, down for −1) is engaged on the arc [lo, hi] with the chip c = strength ×
-    cos φ (the crescent chip's thickness h cos φ). Its passes are counted from where it enters
-    the arc, so a pass (and its strength draw) never changes while it cuts, and a longer run
-    draws the same strengths for the passes they share.
+    ``sense = +1``, down for −1) is engaged on the arc [lo, hi] with the force c = strength ×
+    cos^a φ, a = ``exponent`` (the crescent chip's thickness h cos φ, its force ∝ h^a). Its
+    passes are counted from where it enters the arc, so a pass (and its strength draw) never
+    changes while it cuts, and a longer run draws the same strengths for the passes they share.
     """
     out = np.zeros((3, n))
     two_pi = 2.0 * math.pi
@@ -205,7 +223,8 @@ def _pick_sum(n, dt, omega, sense, n_picks, lo, hi, phase0, strengths):
             psi = a - rev * two_pi
             if psi <= width:
                 phi = lo + psi if sense > 0 else hi - psi
-                c = strengths[rev % strengths.shape[0], j] * math.cos(phi)
+                chip = math.cos(phi) if exponent == 1.0 else max(math.cos(phi), 0.0) ** exponent
+                c = strengths[rev % strengths.shape[0], j] * chip
                 out[0, k] += c
                 out[1, k] += c * math.cos(phi)
                 out[2, k] += c * math.sin(phi)
@@ -299,10 +318,11 @@ def _drums(p: dict, duration_s: float, rng: dict) -> LoadSeries:
         strengths = np.clip(1 + e["coal_strength_cov"] * draws, 0.2, None)
         tau = e["fluctuation_correlation_rev"] * 60 / e["drum_speed_rpm"]
         xi = gauss_markov(n, dt, tau, int(e["fluctuation_order"]), rng[f"resistance_{side}"])
-        mean_c = n_picks / (2 * math.pi) * _arc_means(lo, hi)[0]  # ⟨Σ c⟩ at unit strength
+        a = float(e["torque_chip_exponent"])
+        mean_c = n_picks / (2 * math.pi) * _arc_means(lo, hi, a)[0]  # ⟨Σ c⟩ at unit strength
         if mean_c <= 0.0 or torque == 0.0:
             continue
-        s_c, s_cc, s_cs = _pick_sum(n, dt, omega, sense, n_picks, lo, hi, phases[d], strengths)
+        s_c, s_cc, s_cs = _pick_sum(n, dt, omega, sense, n_picks, lo, hi, phases[d], strengths, a)
         resistance = np.clip(1 + e["fluctuation"] * xi, 0.0, None)
         unit = resistance * torque / (r * mean_c)  # N per unit chip: Σ c unit r = T (mean)
         vec = _drum_vector(

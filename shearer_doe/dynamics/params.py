@@ -403,7 +403,8 @@ SCHEMA: dict[str, dict[str, Param]] = {
             "-",
             "R",
             "exponent a of the drum torque's growth with the chip thickness, T ~ (v_h / v_ref)^a "
-            "(sharp-pick cutting force close to linear in h; model.md §9)",
+            "(sharp-pick cutting force close to linear in h; model.md §9); a pick's force along "
+            "the arc follows its chip as (h cos phi)^a",
             0.0,
             2.0,
         ),

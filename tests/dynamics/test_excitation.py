@@ -318,3 +318,49 @@ def test_the_second_order_fluctuation_starts_stationary_and_extends_its_realisat
     short, long = load_series(p, 20.0, streams(5)), load_series(p, 60.0, streams(5))
     n = short.forces_n.shape[1] - 10
     np.testing.assert_allclose(long.forces_n[:, :n], short.forces_n[:, :n], rtol=1e-12)
+
+
+def test_a_chip_exponent_shapes_the_pick_forces_along_the_arc_as_the_closed_form_says():
+    """A pick's force ∝ (h cos φ)^a (``torque_chip_exponent``): for a = 2 the arc integrals are
+    elementary — the half turn ∫cos² = π/2, ∫cos³ = 4/3, ∫sin cos² = 0; the lower front
+    quadrant π/4, 2/3, −1/3 — so the leading drum's vertical resultant is (8 / 3π) T/R (not
+    π/4), the trailing drum's torque share (π/4)/(π/2) = 1/2, and its vector follows (here at
+    the reference speed, so T is the rated torque for both exponents)."""
+    p = {
+        sec: dict(v)
+        for sec, v in with_overrides(FULL, {"excitation.torque_chip_exponent": 2.0}).items()
+    }
+    e = p["excitation"]
+    t_f, t_r = drum_torques_n_m(p)
+    rated = e["efficiency"] * e["cutting_power_w"] / (e["drum_speed_rpm"] * math.pi / 30)
+    assert t_f == pytest.approx(rated, rel=1e-12) and t_r == pytest.approx(rated / 2, rel=1e-9)
+    k, kz, r = e["kappa_x"], e["kappa_z"], e["drum_radius_m"]
+    s_f = 1.0 if e["front_drum_rotation"] == "up" else -1.0
+    s_r = 1.0 if e["rear_drum_rotation"] == "up" else -1.0
+    u_f, u_r = t_f / (r * math.pi / 2), t_r / (r * math.pi / 4)  # force per unit of Σ c
+    front = u_f * np.array([s_f * 0.0 - k * 4 / 3, -s_f * 4 / 3 - k * 0.0, kz * math.pi / 2, 0.0])
+    front[3] = -s_f * t_f
+    rear = u_r * np.array(
+        [s_r * (-1 / 3) - k * 2 / 3, -s_r * 2 / 3 - k * (-1 / 3), kz * math.pi / 4, 0.0]
+    )
+    rear[3] = -s_r * t_r
+    np.testing.assert_allclose(drum_mean_forces(p), [front, rear], rtol=1e-9, atol=1e-6)
+    assert abs(front[1]) == pytest.approx(8 / (3 * math.pi) * t_f / r, rel=1e-12)
+
+
+@pytest.mark.parametrize("a", [0.5, 2.0])
+def test_the_pick_sum_follows_the_chip_exponent(a):
+    """The time series of the engaged picks (no fluctuation, no scatter) averages to the mean
+    forces of the same exponent — the pick-level model and the resultant agree for a ≠ 1 as
+    for a = 1 (within the 0.2 % of T/R that the 40-per-period sampling of the trailing drum's
+    jump allows)."""
+    p, s = _drums(
+        **{
+            "excitation.fluctuation": 0.0,
+            "excitation.coal_strength_cov": 0.0,
+            "excitation.torque_chip_exponent": a,
+        }
+    )
+    mean = drum_mean_forces(p)
+    scale = np.abs(mean[:, [3]]) / p["excitation"]["drum_radius_m"]
+    assert np.all(np.abs(s.forces_n.mean(axis=1) - mean) < 2e-3 * scale)
