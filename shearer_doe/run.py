@@ -21,7 +21,7 @@ from shearer_doe.analysis.design_table import design_from_plan
 from shearer_doe.analysis.summary import AnalysisSet, AnalysisSettings, analyze_response
 from shearer_doe.design.plan import Plan
 from shearer_doe.errors import ConfigError, FileSystemError, ShearerDoeError
-from shearer_doe.i18n import tr
+from shearer_doe.i18n import check_lang, tr
 from shearer_doe.io.experiment_meta import write_experiment_meta
 from shearer_doe.io.publish import publish_together
 from shearer_doe.io.tables import write_plan, write_tables
@@ -180,6 +180,7 @@ def run_experiment(
         For a bad experiment, or when no run could be measured and none failed (a plan whose
         failed runs leave nothing to analyse is an :class:`ExperimentRun` without analysis).
     """
+    check_lang(lang)  # before the runs: a wrong language is a user's error, not a late one
     out = Path(outdir)
     sim = simulate_experiment(
         path,

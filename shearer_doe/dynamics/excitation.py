@@ -4,18 +4,19 @@
   §9): the load of each drum is the sum of its engaged picks over the arc it cuts — the leading
   drum, raised to the roof, the front half of its turn; the trailing drum, at the floor, the
   floor coal beneath it (the lower front quadrant for a seam of three drum radii). A pick at
-  angle φ from the direction of travel carries a force proportional to its chip, h cos φ (the
-  crescent chip), tangential against its motion, κ_x of it radially and κ_z axially; every
-  pass of every pick draws its own strength, 1 + CoV ε [E]; the coal's drum-level cutting
-  resistance varies as R(t) = R0 (1 + K_D ξ(t)), ξ a unit-variance Gauss-Markov process
-  (Ornstein-Uhlenbeck, or of second order: ``fluctuation_order``) correlated over one drum
-  revolution [R]. The tangential sum is the drum torque over its
-  radius, T/R (:func:`drum_torques_n_m`: the motor's rated torque at the reference haulage
-  speed, growing with the chip thickness; the trailing drum's a fraction of the leading's),
-  so over a half turn the resultant is (π/4) T/R; the couple T about the drum centre is part
-  of the load. The trailing drum's picks cross the top of its cut at full chip thickness (the coal
-  above was taken by the leading drum) — entering it there when the drum turns down (shipped),
-  leaving when up —, which gives its load a real pick-passing content.
+  angle φ from the direction of travel carries a force ∝ (h cos φ)^a (the crescent chip's
+  thickness h cos φ; a = ``torque_chip_exponent``, 1 by default), tangential against its motion,
+  κ_x of it radially and κ_z axially; every pass of every pick draws its own strength, 1 + CoV ε
+  [E]; the coal's drum-level cutting resistance varies as R(t) = R0 (1 + K_D ξ(t)), ξ a
+  unit-variance Gauss-Markov process (Ornstein-Uhlenbeck, or of second order:
+  ``fluctuation_order``) correlated over one drum revolution [R]. The tangential sum is the drum
+  torque over its radius, T/R (:func:`drum_torques_n_m`: the motor's rated torque at the
+  reference haulage speed, growing with the chip thickness; the trailing drum's a fraction of
+  the leading's), so over a half turn the resultant is (π/4) T/R for a = 1 (8/(3π) T/R for a =
+  2); the couple T about the drum centre is part of the load. The trailing drum's picks cross
+  the top of its cut at full chip thickness (the coal above was taken by the leading drum) —
+  entering it there when the drum turns down (shipped), leaving when up —, which gives its load
+  a real pick-passing content.
 * **Exciter** (``"exciter"``, the 1:10 prototype, which cannot cut coal, model.md §8): an
   imposed force at each drum position, a fraction of the machine's weight [E]: static part,
   periodic part (fundamental and second harmonic, deterministic) and band-limited random
@@ -174,14 +175,14 @@ def _drum_vector(sense, kappa, kappa_z, s_c, s_ccos, s_csin, unit, radius, sump)
 def drum_mean_forces(p: dict) -> NDArray:
     """Mean load of each drum (2, 4): F_x, F_y, F_z (N) through its centre and M_z (N m).
 
-    The resultant of the chip forces over the arc the drum cuts (:func:`drum_arcs_rad`): a pick's
-    force is proportional to its chip, h cos φ (crescent chip), its tangential part summing to
-    T/R (:func:`drum_torques_n_m`); over the leading drum's half turn the resultant is (π/4) T/R
-    (model.md §9), acting 4R/π from the centre, i.e. through the centre with the couple T. Its
-    radial part is κ_x of the tangential one (pick wear), its axial κ_z (drum structure). In
-    oblique cutting the front drum sumps into the wall at the swing angle γ: its axial force
-    grows by ``condition.sumping_lateral_gain`` |tan γ| |F_x|, its resistance to the haulage
-    turned by the swing (model.md §1.5).
+    The resultant of the chip forces over the arc the drum cuts (:func:`drum_arcs_rad`): a
+    pick's force is ∝ (h cos φ)^a (crescent chip, a = ``torque_chip_exponent``), its tangential
+    part summing to T/R (:func:`drum_torques_n_m`); for a = 1 over the leading drum's half turn
+    the resultant is (π/4) T/R (model.md §9), acting 4R/π from the centre, i.e. through the
+    centre with the couple T. Its radial part is κ_x of the tangential one (pick wear), its
+    axial κ_z (drum structure). In oblique cutting the front drum sumps into the wall at the
+    swing angle γ: its axial force grows by ``condition.sumping_lateral_gain`` |tan γ| |F_x|,
+    its resistance to the haulage turned by the swing (model.md §1.5).
     """
     e, c = p["excitation"], p["condition"]
     sump = c["sumping_lateral_gain"] * abs(math.tan(math.radians(c["swing_deg"])))
