@@ -7,7 +7,7 @@ relative slopes and their 95 % intervals. The expected classification is the one
 quoted in the README's claims table; a change of the model that moves a claim fails here, so the
 table cannot silently go stale. Strict: no xfail.
 
-The 75 runs take about 55 min on two cores (2 h on one); they are resumable and kept in
+The 75 runs take about 11 min on two cores (measured 2026-12-24); they are resumable and kept in
 ``$SHEARER_DOE_SWEEPS`` (default ``.cache/claims-sweeps``), so a rerun after an unrelated change
 reuses them (the run key covers the parameters, the settings and the model code).
 """
@@ -23,17 +23,17 @@ from shearer_doe.analysis.claims import classify_claims
 ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.slow
 
-MEASURED = {  # 2026-12-18: five replicates (four on pitch and swing, two on roll: tipping)
+MEASURED = {  # 2026-12-24 (part 3's loads, weighted slopes, TOST): five replicates each
     5: "contradicted",
-    6: "unresolved",
+    6: "contradicted",
     7: "unresolved",
-    8: "unresolved",
-    9: "unresolved",
-    10: "unresolved",
-    11: "unresolved",
-    12: "unresolved",
+    8: "reproduced",
+    9: "contradicted",
+    10: "contradicted",
+    11: "contradicted",
+    12: "contradicted",
     13: "unresolved",
-    14: "unresolved",
+    14: "contradicted",
 }
 
 
