@@ -191,7 +191,13 @@ def _boot_rms(setup, settings, step=None) -> tuple[dict[str, float], float, floa
     return {k: float(np.std(res.channels[k])) for k in NAMES}, wall, float(res.settings["dt_s"])
 
 
-def run(experiment: str, runs, seconds: float, steps_us, refresh: int):
+def run(
+    experiment: str = "thesis-l16-full",
+    runs=(1, 11),
+    seconds: float = 6.0,
+    steps_us=(178.6, 156.25, 125.0),
+    refresh: int = 5,
+):
     """Yield the printed lines."""
     plan = make_plan(load_experiment(ROOT / "experiments" / experiment / "experiment.toml"))
     step = stepper(refresh)

@@ -14,7 +14,7 @@ import sys
 import benchmarks
 
 #: Benchmarks outside the ``bench_*`` naming, run after those.
-EXTRA = ("cluster_scaling", "implicit_step")
+EXTRA = ("cluster_scaling", "implicit_step", "step_limits", "block_rosenbrock")
 
 
 def main() -> int:

@@ -204,7 +204,14 @@ def _coords(axes: list[str]) -> list[int]:
     return out
 
 
-def run(experiment: str, runs, seconds: float, scale_axes, target_us: float, massless=False):
+def run(
+    experiment: str = "thesis-l16",
+    runs=(1, 6, 11, 16),
+    seconds: float = 3.0,
+    scale_axes=(),
+    target_us: float = 125.0,
+    massless: bool = True,
+):
     """Yield the printed lines."""
     plan = make_plan(load_experiment(ROOT / "experiments" / experiment / "experiment.toml"))
     names = coordinate_names()
