@@ -48,6 +48,7 @@ __all__ = [
     "drum_torques_n_m",
     "gauss_markov",
     "load_series",
+    "mean_loads",
     "rail_profile",
     "streams",
 ]
@@ -348,27 +349,50 @@ def _band_noise(n: int, dt: float, band_hz: float, rng: np.random.Generator) -> 
     return x / gain
 
 
-def _exciter(p: dict, duration_s: float, rng: dict) -> LoadSeries:
-    x = p["exciter"]
+def _exciter_frame(p: dict) -> tuple[float, list[tuple[float, NDArray, str]]]:
+    """The machine's weight (N) and, per drum position, its load scale, unit direction, side."""
     e = p["excitation"]
     masses = p["body"]["mass_kg"] + 2 * p["boot"]["guide_mass_kg"] + 2 * p["boot"]["flat_mass_kg"]
     weight = (masses + 2 * p["mesh"]["wheel_mass_kg"]) * p["operation"]["gravity_m_s2"]
+    out = []
+    for scale, sign, side in zip(
+        (e["front_drum_load_scale"], e["rear_drum_load_scale"]),
+        (-1.0, 1.0),
+        ("front", "rear"),
+        strict=True,
+    ):
+        direction = np.array([-e["kappa_x"], sign, e["kappa_z"]])
+        out.append((scale, direction / np.linalg.norm(direction), side))
+    return weight, out
+
+
+def mean_loads(p: dict) -> NDArray:
+    """The documented mean load at each drum position (2, 4): F_x, F_y, F_z (N), M_z (N m).
+
+    The drums' cutting loads: :func:`drum_mean_forces`. The exciter: its static part,
+    ``mean_weight_fraction`` of the weight along each position's direction (the periodic and
+    random parts have zero mean). Not a record's mean, which moves with the seed and the
+    record's length (the drum-level fluctuation is correlated over a drum revolution).
+    """
+    if p["excitation"]["source"] != "exciter":
+        return drum_mean_forces(p)
+    weight, frame = _exciter_frame(p)
+    out = np.zeros((2, 4))
+    for d, (scale, direction, _) in enumerate(frame):
+        out[d, :3] = scale * weight * p["exciter"]["mean_weight_fraction"] * direction
+    return out
+
+
+def _exciter(p: dict, duration_s: float, rng: dict) -> LoadSeries:
+    x = p["exciter"]
+    weight, frame = _exciter_frame(p)
     f = x["frequency_hz"]
     dt = 1 / (40 * max(2 * f, x["random_band_hz"]))
     n = math.ceil(duration_s / dt) + 2
     t = np.arange(n) * dt
     periodic = np.sin(2 * np.pi * f * t) + x["second_harmonic_ratio"] * np.sin(4 * np.pi * f * t)
     forces = np.zeros((2, n, 4))  # no couple: the exciter pushes through the drum position
-    for d, (scale, sign, side) in enumerate(
-        zip(
-            (e["front_drum_load_scale"], e["rear_drum_load_scale"]),
-            (-1.0, 1.0),
-            ("front", "rear"),
-            strict=True,
-        )
-    ):
-        direction = np.array([-e["kappa_x"], sign, e["kappa_z"]])
-        direction /= np.linalg.norm(direction)
+    for d, (scale, direction, side) in enumerate(frame):
         noise = _band_noise(n, dt, x["random_band_hz"], rng[f"noise_{side}"])
         level = x["mean_weight_fraction"] + x["amplitude_weight_fraction"] * (
             periodic + x["random_fraction"] * noise

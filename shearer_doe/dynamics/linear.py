@@ -35,6 +35,7 @@ from numba import njit
 from numpy.typing import NDArray
 from scipy import signal
 
+from shearer_doe.dynamics.excitation import mean_loads
 from shearer_doe.dynamics.jacobian import jacobians as _jacobians
 from shearer_doe.dynamics.kernel import rhs
 from shearer_doe.dynamics.laws import stribeck_g
@@ -95,9 +96,13 @@ class LinearResult:
 
 
 def _steady(model: Model) -> Model:
-    """The model with the loads at the drum positions replaced by their mean."""
+    """The model with the loads at the drum positions replaced by their documented mean.
+
+    :func:`~shearer_doe.dynamics.excitation.mean_loads`, not the record's mean: the operating
+    point (and every flag judged about it) is then the same for every seed and record length.
+    """
     k = model.kernel
-    mean = k.loads.mean(axis=1, keepdims=True)
+    mean = mean_loads(model.p)[:, None, :]
     return replace(model, kernel=k._replace(loads=np.repeat(mean, 2, axis=1), load_dt=1e9))
 
 
@@ -429,8 +434,8 @@ def linear_response(
     )
 
     length_s = t_s + _MAX_SETTLE_S + duration_s + 1.0
-    # the reference: a straight rail, the mean mesh stiffness and the mean of the run's own
-    # loads (over the whole record); translating it along the rail leaves it in balance
+    # the reference: a straight rail, the mean mesh stiffness and the documented mean loads
+    # (not the record's); translating it along the rail leaves it in balance
     flat = build_model(_reference(params), duration_s=length_s, seed=seed)
     y = operating_point(flat, t_s)
     steady = _steady(flat).kernel
@@ -514,7 +519,7 @@ def _excitation(params, seed, flat, y, diag0, t_s, record_s, fs_hz, length_s):
     """
     n = int(record_s * fs_hz)
     small = build_model(_reference(params, scale=_EPS), duration_s=length_s, seed=seed).kernel
-    mean = flat.kernel.loads.mean(axis=1, keepdims=True)
+    mean = mean_loads(flat.p)[:, None, :]  # the operating point's: the fluctuation about it
     small = small._replace(loads=mean + _EPS * (small.loads - mean))
     v = _translation(flat)
     w, d = np.empty((_W_ROWS.size, n)), np.empty((N_DIAG, n))

@@ -139,3 +139,20 @@ def test_with_the_usual_senses_the_front_flat_boot_lifts_off_as_hand_statics_say
     weight = _weight_n(p)
     assert expected[2] < -0.05 * weight
     assert _model_top_loads(p)[2] < 0.001 * weight
+
+
+def test_the_linear_route_linearises_about_the_documented_loads_whatever_the_seed():
+    """The linear route's operating point is that of the documented mean loads, as the hand
+    statics say, for every seed and record length: with the drum-level fluctuation on (K_D
+    0.3, correlated over 2 s) a 3-s or 6-s record's own mean load moves by some 10 %, which
+    used to move the operating point — and the flags judged about it — with the seed."""
+    from shearer_doe.dynamics.linear import linear_response
+
+    p = with_overrides(load_parameters({}), {"operation.haulage_speed_m_min": 4.0})
+    tops = [
+        np.array(linear_response(p, seed=seed, duration_s=dur, fs_out_hz=200.0).operating["top_n"])
+        for seed, dur in ((1, 3.0), (2, 6.0))
+    ]
+    np.testing.assert_allclose(tops[0], tops[1], rtol=1e-9)
+    expected, _ = _hand_statics(with_overrides(p, FIELD))
+    np.testing.assert_allclose(tops[0], expected, atol=0.002 * _weight_n(p))
