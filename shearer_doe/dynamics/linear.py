@@ -298,7 +298,9 @@ _GAP_ROWS = np.array([boot_q(i) + k for i in range(2) for k in (1, 2)])  # guide
 def _contact_flags(model, diag0, force_rms, vel_rms, gap_rms, v_h, mesh_rms=()) -> list[str]:
     """Why the linearisation would not hold.
 
-    Why the linearisation would not hold: a loaded contact whose force swings (±2σ) through zero, an
+    Why the linearisation would not hold (σ the RMS about the operating point, so a record's own
+    offset from the documented mean load counts): a loaded contact whose force swings (±2σ)
+    through zero, an
     open one whose gap to its rail the motion closes, a mesh whose force swings through zero (the
     wheel crosses its backlash), a boot whose sliding velocity swings through zero (it sticks) or
     whose lateral slip is not small against the haulage speed (the friction's direction turns non-
@@ -481,8 +483,17 @@ def linear_response(
     nperseg = _nperseg(fs_out_hz, acc.shape[1], modal.narrowest_bandwidth_hz(fs_out_hz / 2))
     f, psd = signal.welch(acc, fs=fs_out_hz, nperseg=nperseg)
     band = f > 0
+    # every swing about the operating point: the forces are absolute (about diag0), the
+    # velocities and gaps deviations from it (zero); a record whose own mean load sits off the
+    # documented one shifts them, and that shift counts as part of the swing
     flags = _contact_flags(
-        flat, diag0, force.std(axis=1), vel.std(axis=1), gap.std(axis=1), v_h, mesh.std(axis=1)
+        flat,
+        diag0,
+        _rms_about(force, diag0[_CONTACT_ROWS]),
+        _rms_about(vel, 0.0),
+        _rms_about(gap, 0.0),
+        v_h,
+        _rms_about(mesh, diag0[_MESH_ROWS]),
     )
     flags += _joint_flags(params, diag0)
     return LinearResult(
@@ -496,6 +507,12 @@ def linear_response(
 
 
 _W_ROWS = np.r_[np.arange(V0, V0 + N_Q), np.arange(2 * N_Q, N_STATE)]  # accelerations, bristles
+
+
+def _rms_about(x: NDArray, ref) -> NDArray:
+    """Root mean square of each row of ``x`` about ``ref`` (a value per row, or one for all)."""
+    ref = np.broadcast_to(np.asarray(ref, dtype=float), (x.shape[0],))
+    return np.sqrt(np.mean(np.square(x - ref[:, None]), axis=1))
 
 
 _BAND_FACTOR = 8.0  # above this many v_cr no stick-slip band is looked for

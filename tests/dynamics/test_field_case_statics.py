@@ -156,3 +156,18 @@ def test_the_linear_route_linearises_about_the_documented_loads_whatever_the_see
     np.testing.assert_allclose(tops[0], tops[1], rtol=1e-9)
     expected, _ = _hand_statics(with_overrides(p, FIELD))
     np.testing.assert_allclose(tops[0], expected, atol=0.002 * _weight_n(p))
+
+
+def test_a_record_whose_own_mean_load_unloads_a_flank_is_flagged_by_the_linear_route():
+    """Seed 1's first seconds at the field case: its front drum's record-mean load sits some
+    20-40 % off the documented mean, which shifts the front guide's goaf-flank force (9.3 kN at
+    the operating point) by about −7 kN while it swings by σ ≈ 4 kN: the flank opens in the
+    record. The route judges each swing about the operating point (the RMS about it, not about
+    the record's own mean), so it says so."""
+    from shearer_doe.dynamics.linear import linear_response
+
+    p = with_overrides(load_parameters({}), {"operation.haulage_speed_m_min": 4.0})
+    res = linear_response(p, seed=1, duration_s=3.0, fs_out_hz=200.0)
+    assert any("front_guide" in f and "flank" in f and "it opens" in f for f in res.flags), (
+        res.flags
+    )
