@@ -29,13 +29,13 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from benchmarks._boot_rms import worst_relative_error
 from benchmarks.implicit_step import _lu, _solve
 from shearer_doe.design import make_plan
 from shearer_doe.dynamics import simulate
 from shearer_doe.dynamics.jacobian import FD_STEP
 from shearer_doe.dynamics.kernel import _record, initial_velocities, rhs
 from shearer_doe.dynamics.layout import (
-    BOOTS,
     N_DIAG,
     N_RECORD,
     V0,
@@ -44,11 +44,11 @@ from shearer_doe.dynamics.layout import (
     boot_q,
     wheel_q,
 )
+from shearer_doe.dynamics.simulate import BOOT_CHANNELS
 from shearer_doe.io import load_experiment
 from shearer_doe.pipeline.simulation_runs import run_setups
 
 ROOT = Path(__file__).resolve().parents[1]
-NAMES = [f"{b}_{a}" for b in BOOTS for a in "xyz"]
 _SIM = importlib.import_module("shearer_doe.dynamics.simulate")
 GAMMA = 0.435866521508459
 ALPHA = np.array(
@@ -188,7 +188,11 @@ def _boot_rms(setup, settings, step=None) -> tuple[dict[str, float], float, floa
         wall = time.perf_counter() - t0
     finally:
         _SIM.integrate_rk4 = original
-    return {k: float(np.std(res.channels[k])) for k in NAMES}, wall, float(res.settings["dt_s"])
+    return (
+        {k: float(np.std(res.channels[k])) for k in BOOT_CHANNELS},
+        wall,
+        float(res.settings["dt_s"]),
+    )
 
 
 def run(
@@ -210,19 +214,17 @@ def run(
         _boot_rms(setup, dataclasses.replace(base, duration_s=head + 0.2), step)  # compile
         ref, wall_ref, _ = _boot_rms(setup, base)
         own, wall_own, h_own = _boot_rms(setup, dataclasses.replace(base, dt_s=s.dt_s))
-        kept = [k for k in NAMES if ref[k] >= 0.02 * max(ref.values())]
-        err_own = max(abs(own[k] / ref[k] - 1) for k in kept)
+        _, err_own = worst_relative_error(own, ref)
         yield (
             f"{experiment} run {setup.run}: rk4 10 µs {wall_ref:.1f} s; rk4 {h_own * 1e6:.1f} µs "
             f"{wall_own:.2f} s, max |dRMS|/RMS {100 * err_own:.2f} %"
         )
         for h in steps_us:
             rms, wall, used = _boot_rms(setup, dataclasses.replace(base, dt_s=h * 1e-6), step)
-            err = {k: abs(rms[k] / ref[k] - 1) for k in kept}
-            worst = max(err, key=err.get)
+            worst, err = worst_relative_error(rms, ref)
             yield (
                 f"  ros34pw2 asked {h:g} µs, took {used * 1e6:.1f} µs (J every {refresh}): "
-                f"max |dRMS|/RMS {100 * err[worst]:.2f} % ({worst}); wall {wall:.2f} s, "
+                f"max |dRMS|/RMS {100 * err:.2f} % ({worst}); wall {wall:.2f} s, "
                 f"{wall_own / wall:.2f}x rk4's"
             )
 

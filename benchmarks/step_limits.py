@@ -35,18 +35,19 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks._boot_rms import worst_relative_error
 from shearer_doe.design import make_plan
 from shearer_doe.dynamics.jacobian import jacobians
 from shearer_doe.dynamics.kernel import integrate_rk4
 from shearer_doe.dynamics.layout import BOOTS, N_Q, N_STATE, V0, boot_q, wheel_q
 from shearer_doe.dynamics.preload import static_state
+from shearer_doe.dynamics.simulate import BOOT_CHANNELS
 from shearer_doe.dynamics.system import build_model
 from shearer_doe.io import load_experiment
 from shearer_doe.pipeline.simulation_runs import run_setups
 
 ROOT = Path(__file__).resolve().parents[1]
 _SIM = importlib.import_module("shearer_doe.dynamics.simulate")
-BOOT_NAMES = [f"{b}_{a}" for b in BOOTS for a in "xyz"]
 _AXES = {"x": 0, "y": 1, "z": 2, "pitch": 3}
 
 
@@ -192,7 +193,7 @@ def _boot_rms(setup, settings, factors=None) -> tuple[dict[str, float], float, f
     used, rows, *_ = _SIM._fixed_step_with_fallback(model, y0, settings)
     wall = time.perf_counter() - t0
     col = {name: k for k, (name, _) in enumerate(_SIM.CHANNELS)}
-    rms = {n: float(np.std(rows[:, col[n]])) for n in BOOT_NAMES}
+    rms = {n: float(np.std(rows[:, col[n]])) for n in BOOT_CHANNELS}
     return rms, wall, _SIM.step_used_s(used)
 
 
@@ -252,14 +253,12 @@ def run(
         ref, wall_ref, _ = _boot_rms(setup, base)
         own, wall_own, h_own = _boot_rms(setup, dataclasses.replace(base, dt_s=s.dt_s))
         fast, wall_fast, h_fast = _boot_rms(setup, dataclasses.replace(base, dt_s=step), f)
-        kept = [k for k in BOOT_NAMES if ref[k] >= 0.02 * max(ref.values())]
-        err = {k: abs(fast[k] / ref[k] - 1) for k in kept}
-        err_own = max(abs(own[k] / ref[k] - 1) for k in kept)
-        worst = max(err, key=err.get)
+        worst, err = worst_relative_error(fast, ref)
+        _, err_own = worst_relative_error(own, ref)
         yield (
             f"  mass scaling {'+'.join(scale_axes)}: largest factor {f.max():.2f}, step "
             f"{step * 1e6:.1f} µs asked, {h_fast * 1e6:.1f} µs taken; max |dRMS|/RMS "
-            f"{100 * err[worst]:.2f} % ({worst}) against rk4 10 µs (the experiment's own step "
+            f"{100 * err:.2f} % ({worst}) against rk4 10 µs (the experiment's own step "
             f"{h_own * 1e6:.1f} µs: {100 * err_own:.2f} %); wall {wall_fast:.1f} s against "
             f"{wall_own:.1f} s ({wall_own / wall_fast:.2f}x; reference {wall_ref:.0f} s)"
         )

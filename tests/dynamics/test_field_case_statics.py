@@ -23,7 +23,7 @@ from shearer_doe.dynamics.excitation import drum_mean_forces
 from shearer_doe.dynamics.kernel import rhs
 from shearer_doe.dynamics.layout import D_TOP, N_DIAG, N_STATE
 from shearer_doe.dynamics.linear import operating_point
-from shearer_doe.dynamics.system import build_model
+from shearer_doe.dynamics.system import build_model, machine_mass_kg
 
 FIELD = {  # the field case on a straight rail, its loads at their mean
     "operation.haulage_speed_m_min": 4.0,
@@ -101,9 +101,7 @@ def _model_top_loads(p) -> np.ndarray:
 
 
 def _weight_n(p) -> float:
-    b, m = p["boot"], p["mesh"]
-    mass = p["body"]["mass_kg"] + 2 * (b["guide_mass_kg"] + b["flat_mass_kg"] + m["wheel_mass_kg"])
-    return mass * p["operation"]["gravity_m_s2"]
+    return machine_mass_kg(p) * p["operation"]["gravity_m_s2"]
 
 
 def test_the_field_case_boot_loads_match_hand_statics_and_every_boot_carries_8_percent():
